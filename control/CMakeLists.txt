@@ -1,0 +1,14 @@
+# control/: pure computation. teleloco_model depends on Eigen only; the URDF loader, which runs
+# once at start-up, is its own library so that nothing per-tick links urdfdom.
+add_library(teleloco_model
+  model/model_builder.cpp
+  model/kinematics.cpp
+  model/dynamics.cpp
+  model/operational_space.cpp
+  model/indices.cpp
+  model/update.cpp)
+target_include_directories(teleloco_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(teleloco_model PUBLIC Eigen3::Eigen PRIVATE teleloco_flags)
+
+add_library(teleloco_urdf model/urdf_loader.cpp)
+target_link_libraries(teleloco_urdf PUBLIC teleloco_model PRIVATE urdfdom::urdfdom_model teleloco_flags)

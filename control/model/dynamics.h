@@ -1,0 +1,33 @@
+#pragma once
+/// @file dynamics.h
+/// Rigid-body dynamics of the chain in the root frame: recursive Newton–Euler, gravity,
+/// Coriolis/centrifugal terms, the composite-rigid-body inertia matrix and its factorisation.
+/// All require forwardKinematics(model, data, q) at the configuration of interest; none
+/// allocates. Joint friction and damping are not part of these rigid-body terms.
+
+#include "control/model/data.h"
+#include "control/model/model.h"
+
+namespace teleloco {
+
+/// Inverse dynamics τ = H(q) q̈ + C(q, q̇) q̇ + g(q) [N·m] into data.tau.
+void rnea(const Model& model, Data& data, const VecN& qd, const VecN& qdd);
+
+/// Gravity torque g(q) [N·m] into data.g, from the subtree masses (O(n)).
+void computeGravity(const Model& model, Data& data);
+
+/// Coriolis and centrifugal torque C(q, q̇) q̇ [N·m] into data.c.
+void computeCoriolisTorque(const Model& model, Data& data, const VecN& qd);
+
+/// Joint-space inertia matrix H(q) [kg·m²] into data.H (composite rigid bodies).
+void computeInertiaMatrix(const Model& model, Data& data);
+
+/// Cholesky factor of H, H⁻¹, and J H⁻¹ into data.H_llt, data.Hinv, data.JHinv.
+/// Requires computeInertiaMatrix and computeJacobian.
+void factorizeInertia(Data& data);
+
+/// The Coriolis matrix C(q, q̇) into data.C, the factorisation for which Ḣ − 2C is
+/// skew-symmetric, with C q̇ equal to data.c. Requires computeVelocities.
+void computeCoriolisMatrix(const Model& model, Data& data);
+
+}  // namespace teleloco

@@ -1,0 +1,87 @@
+#include "control/model/kinematics.h"
+
+#include <cmath>
+
+namespace teleloco {
+namespace {
+
+/// Rotation by angle [rad] about a unit axis (Rodrigues' formula).
+Mat3 axisRotation(const Vec3& axis, double angle) {
+  const double s = std::sin(angle);
+  const double c = std::cos(angle);
+  return c * Mat3::Identity() + s * skew(axis) + (1.0 - c) * axis * axis.transpose();
+}
+
+}  // namespace
+
+void forwardKinematics(const Model& model, Data& data, const VecN& q) {
+  data.q = q;
+  Pose parent;  // the root frame
+  for (std::size_t i = 0; i < kDof; ++i) {
+    const Pose joint = parent * model.parent_to_joint[i];
+    const Vec3& axis = model.axis[i];
+    Pose& body = data.oMi[i];
+    body.R = joint.R * axisRotation(axis, q(static_cast<Eigen::Index>(i)));
+    body.p = joint.p;
+    data.z[i] = joint.R * axis;
+    data.com[i] = body.act(model.body[i].com);
+    data.inertia[i] = body.R * model.body[i].inertia * body.R.transpose();
+    parent = body;
+  }
+  data.oMtip = parent * model.last_to_tip;
+}
+
+void computeJacobian(Data& data) {
+  const Vec3& tip = data.oMtip.p;
+  for (int i = 0; i < kDof; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    data.J.col(i).head<3>() = data.z[k].cross(tip - data.oMi[k].p);
+    data.J.col(i).tail<3>() = data.z[k];
+  }
+}
+
+void computeVelocities(Data& data, const VecN& qd) {
+  data.qd = qd;
+  Vec3 w = Vec3::Zero();       // angular velocity of the previous body
+  Vec3 v = Vec3::Zero();       // velocity of the previous joint origin (root origin at rest)
+  Vec3 p_prev = Vec3::Zero();
+  for (std::size_t i = 0; i < kDof; ++i) {
+    const Vec3& p = data.oMi[i].p;
+    v += w.cross(p - p_prev);  // joint i's origin is a point of body i−1
+    w += data.z[i] * qd(static_cast<Eigen::Index>(i));
+    data.omega[i] = w;
+    data.v_joint[i] = v;
+    p_prev = p;
+  }
+  const Vec3 v_tip = v + w.cross(data.oMtip.p - p_prev);
+  data.tip_twist << v_tip, w;
+
+  for (int i = 0; i < kDof; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    // The axis of joint i turns with body i (its own rotation leaves it unchanged).
+    const Vec3 z_dot = data.omega[k].cross(data.z[k]);
+    data.Jdot.col(i).head<3>() = z_dot.cross(data.oMtip.p - data.oMi[k].p) +
+                                 data.z[k].cross(v_tip - data.v_joint[k]);
+    data.Jdot.col(i).tail<3>() = z_dot;
+  }
+  data.Jdot_qd.noalias() = data.Jdot * qd;
+}
+
+Jacobian jacobianPartialDerivative(const Data& data, int k) {
+  Jacobian dJ;
+  const Vec3& z_k = data.z[static_cast<std::size_t>(k)];
+  for (int i = 0; i < kDof; ++i) {
+    if (i >= k) {
+      // Joint k rotates column i's axis and lever arm rigidly.
+      dJ.col(i).head<3>() = z_k.cross(data.J.col(i).head<3>());
+      dJ.col(i).tail<3>() = z_k.cross(data.J.col(i).tail<3>());
+    } else {
+      // Joint k moves only the tip: ∂p_tip/∂q_k is column k's linear part.
+      dJ.col(i).head<3>() = data.z[static_cast<std::size_t>(i)].cross(data.J.col(k).head<3>());
+      dJ.col(i).tail<3>().setZero();
+    }
+  }
+  return dJ;
+}
+
+}  // namespace teleloco

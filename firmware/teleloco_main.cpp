@@ -1,0 +1,29 @@
+/// @file teleloco_main.cpp
+/// The teleloco program: one executable, one subcommand per tool. A new subcommand is a file
+/// with an add...Command(CLI::App&) function and one entry in `commands` below.
+
+#include <CLI/CLI.hpp>
+#include <array>
+#include <exception>
+#include <iostream>
+
+#include "firmware/model_command.h"
+#include "firmware/subcommand.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"teleloco: reconfigurable tele-locomanipulation controller", "teleloco"};
+  app.require_subcommand(1);
+  const std::array commands = {teleloco::cli::addModelCommand(app)};
+
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    for (const teleloco::cli::Subcommand& command : commands) {
+      if (command.app->parsed()) return command.run();
+    }
+  } catch (const std::exception& e) {
+    // Subcommands report expected failures themselves; this is the last resort for the rest.
+    std::cerr << "teleloco: " << e.what() << '\n';
+  }
+  return teleloco::cli::kExitBadInput;
+}

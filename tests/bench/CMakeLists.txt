@@ -1,0 +1,11 @@
+# Google Benchmark programs: each prints per-call medians and tails and, where a peer library
+# from Debian does the same work, the ratio. Run them by hand or from .ci/run; they never fail
+# on a figure.
+find_package(benchmark REQUIRED)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  add_executable(bench_model bench_model.cpp)
+  target_link_libraries(bench_model PRIVATE teleloco_urdf teleloco_kdl_reference
+                        benchmark::benchmark teleloco_flags)
+  target_compile_definitions(bench_model PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,120 @@
+// The full per-tick model update (FK, J, J̇q̇, g, C q̇, H, H⁻¹, Λ, N, m, ∇m), teleloco against
+// KDL doing the same work, on the same seeded set of states, in the same run.
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Cholesky>
+#include <memory>
+
+#include "control/model/update.h"
+#include "control/model/urdf_loader.h"
+#include "tests/bench/latency_stats.h"
+#include "tests/support/kdl_reference.h"
+#include "tests/support/random_states.h"
+
+namespace teleloco {
+namespace {
+
+const std::string kPanda = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
+constexpr int kStates = 1024;
+
+struct States {
+  std::vector<VecN> q, qd;
+};
+
+const States& states(const Model& model) {
+  static const States s = [&] {
+    States out;
+    test::RandomStates random(model, 1);
+    for (int i = 0; i < kStates; ++i) {
+      out.q.push_back(random.q());
+      out.qd.push_back(random.qd());
+    }
+    return out;
+  }();
+  return s;
+}
+
+const Model& panda() {
+  static const Model model = loadUrdfModel(kPanda);
+  return model;
+}
+
+void BM_TelelocoFullUpdate(benchmark::State& state) {
+  const Model& model = panda();
+  const States& s = states(model);
+  auto data = std::make_unique<Data>();
+  std::size_t i = 0;
+  bench::timeEachCall(state, "teleloco full update", [&] {
+    updateModel(model, *data, s.q[i], s.qd[i]);
+    benchmark::DoNotOptimize(data->grad_m);
+    benchmark::DoNotOptimize(data->N);
+    i = (i + 1) % kStates;
+  });
+}
+BENCHMARK(BM_TelelocoFullUpdate)->MinTime(1.0);
+
+/// What a KDL user writes for the same update: KDL's solvers for FK, J, J̇q̇, g, C q̇ and H, and
+/// Eigen for H⁻¹, Λ, N, m and ∇m (∂J/∂q_k from KDL's Jacobian columns in closed form, the
+/// cheapest route KDL offers).
+struct KdlFullUpdate {
+  test::KdlReference kdl{kPanda, "panda_link0", "panda_link8", Vec3(0, 0, -9.81)};
+  test::KdlResult r;
+  MatN Hinv;
+  Mat6 Lambda;
+  MatN N;
+  double m = 0.0;
+  VecN grad_m;
+
+  void run(const VecN& q, const VecN& qd) {
+    kdl.compute(q, qd, r);
+    const Eigen::LLT<MatN> H_llt(r.H);
+    Hinv = H_llt.solve(MatN::Identity());
+    const Jacobian JHinv = r.J * Hinv;
+    Lambda = Eigen::LLT<Mat6>(JHinv * r.J.transpose()).solve(Mat6::Identity());
+    N = MatN::Identity() - r.J.transpose() * Lambda * JHinv;
+    const Eigen::LLT<Mat6> jjt(r.J * r.J.transpose());
+    m = jjt.matrixLLT().diagonal().prod();
+    const Jacobian W = jjt.solve(r.J);
+    for (int k = 0; k < kDof; ++k) {
+      Jacobian dJ;
+      const Vec3 z_k = r.J.col(k).tail<3>();
+      for (int i = 0; i < kDof; ++i) {
+        if (i >= k) {
+          dJ.col(i).head<3>() = z_k.cross(Vec3(r.J.col(i).head<3>()));
+          dJ.col(i).tail<3>() = z_k.cross(Vec3(r.J.col(i).tail<3>()));
+        } else {
+          dJ.col(i).head<3>() = Vec3(r.J.col(i).tail<3>()).cross(Vec3(r.J.col(k).head<3>()));
+          dJ.col(i).tail<3>().setZero();
+        }
+      }
+      grad_m(k) = m * W.cwiseProduct(dJ).sum();
+    }
+  }
+};
+
+void BM_KdlFullUpdate(benchmark::State& state) {
+  const States& s = states(panda());
+  auto kdl = std::make_unique<KdlFullUpdate>();
+  std::size_t i = 0;
+  bench::timeEachCall(state, "KDL full update", [&] {
+    kdl->run(s.q[i], s.qd[i]);
+    benchmark::DoNotOptimize(kdl->grad_m);
+    benchmark::DoNotOptimize(kdl->N);
+    i = (i + 1) % kStates;
+  });
+}
+BENCHMARK(BM_KdlFullUpdate)->MinTime(1.0);
+
+}  // namespace
+}  // namespace teleloco
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  teleloco::bench::printSummaryTable();
+  teleloco::bench::printRatio("full model update, KDL / teleloco", "KDL full update",
+                              "teleloco full update");
+  return 0;
+}

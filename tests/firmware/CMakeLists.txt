@@ -1,0 +1,8 @@
+# The teleloco program's text helpers, and the program itself run as a child process.
+teleloco_add_test(test_firmware
+  SOURCES test_number_list.cpp test_json_writer.cpp test_model_command.cpp
+          run_program.cpp json_reader.cpp
+  LIBS teleloco_cli_text)
+target_compile_definitions(test_firmware PRIVATE TELELOCO_EXECUTABLE="$<TARGET_FILE:teleloco>")
+# The tests run the executable, so it must be built first.
+add_dependencies(test_firmware teleloco)

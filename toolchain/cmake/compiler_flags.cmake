@@ -1,0 +1,22 @@
+# Compiler flags shared by every target of the project (host and cross builds).
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+add_library(teleloco_flags INTERFACE)
+target_compile_options(teleloco_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+if(TELELOCO_WERROR)
+  target_compile_options(teleloco_flags INTERFACE -Werror)
+endif()
+if(TELELOCO_SANITIZE)
+  target_compile_options(teleloco_flags INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(teleloco_flags INTERFACE -fsanitize=address,undefined)
+endif()
+# Eigen checks at run time that nothing allocates while a test forbids it (tests/support/
+# alloc_guard.h). Defined for every translation unit so all agree on Eigen's inline functions.
+target_compile_definitions(teleloco_flags INTERFACE EIGEN_RUNTIME_NO_MALLOC)

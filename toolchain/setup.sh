@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Installs every Debian package teleloco needs: build tools, libraries, the test-only
+# references (KDL), the aarch64 cross toolchain with arm64 multiarch libraries, and qemu.
+# Idempotent and non-interactive; runs 'apt-get update' once per call, and only when
+# something is missing.
+set -euo pipefail
+
+host_packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libeigen3-dev liburdfdom-dev libtinyxml2-dev libtinyxml-dev libconsole-bridge-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev
+  libode-dev libevdev-dev gnuplot-nox
+  liborocos-kdl-dev libkdl-parser-dev
+  g++-aarch64-linux-gnu qemu-user-static
+)
+arm64_packages=(
+  liburdfdom-dev:arm64 libgtest-dev:arm64 libyaml-cpp-dev:arm64
+)
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "toolchain/setup.sh: must run as root (it installs Debian packages)" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+
+if ! dpkg --print-foreign-architectures | grep -qx arm64; then
+  dpkg --add-architecture arm64
+fi
+
+missing=()
+for p in "${host_packages[@]}" "${arm64_packages[@]}"; do
+  name=${p%%:*}
+  arch=$(dpkg --print-architecture)
+  [[ $p == *:arm64 ]] && arch=arm64
+  # Architecture-independent packages (Eigen, CLI11) answer only to their plain name.
+  status=$(dpkg-query -W -f='${Status}' "${name}:${arch}" 2>/dev/null ||
+           dpkg-query -W -f='${Status}' "${name}" 2>/dev/null || true)
+  [[ $status == "install ok installed" ]] || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "toolchain/setup.sh: all packages present"
+  exit 0
+fi
+echo "toolchain/setup.sh: installing ${missing[*]}"
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
