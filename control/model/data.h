@@ -4,7 +4,6 @@
 /// (e.g. per arm); it is sized at compile time, so filling it never allocates. Quantities are
 /// expressed in the root frame of the Model unless said otherwise.
 
-#include <Eigen/Cholesky>
 #include <array>
 
 #include "control/model/types.h"
@@ -35,7 +34,8 @@ struct Data {
   VecN c = VecN::Zero();                ///< Coriolis and centrifugal torque C(q, q̇) q̇ [N·m]
   MatN C = MatN::Zero();                ///< Coriolis matrix with Ḣ − 2C skew-symmetric
   MatN H = MatN::Zero();                ///< joint-space inertia matrix [kg·m²]
-  Eigen::LLT<MatN> H_llt;               ///< Cholesky factor of H
+  MatN H_chol = MatN::Zero();           ///< lower Cholesky factor L of H = L Lᵀ
+  bool H_factorized = false;            ///< false if H was not positive definite (bad model data)
   MatN Hinv = MatN::Zero();             ///< H⁻¹
 
   // --- operational space (computeOperationalSpace) ---

@@ -1,5 +1,7 @@
 #include "control/model/dynamics.h"
 
+#include "control/model/cholesky.h"
+
 namespace teleloco {
 namespace {
 
@@ -96,8 +98,8 @@ void computeInertiaMatrix(const Model& model, Data& data) {
 }
 
 void factorizeInertia(Data& data) {
-  data.H_llt.compute(data.H);
-  data.Hinv = data.H_llt.solve(MatN::Identity());
+  data.H_factorized = choleskyFactor<kDof>(data.H, data.H_chol);
+  if (data.H_factorized) choleskyInverse<kDof>(data.H_chol, data.Hinv);
   data.JHinv.noalias() = data.J * data.Hinv;
 }
 

@@ -22,8 +22,9 @@ void computeCoriolisTorque(const Model& model, Data& data, const VecN& qd);
 /// Joint-space inertia matrix H(q) [kg·m²] into data.H (composite rigid bodies).
 void computeInertiaMatrix(const Model& model, Data& data);
 
-/// Cholesky factor of H, H⁻¹, and J H⁻¹ into data.H_llt, data.Hinv, data.JHinv.
-/// Requires computeInertiaMatrix and computeJacobian.
+/// Cholesky factor of H, H⁻¹, and J H⁻¹ into data.H_chol, data.Hinv, data.JHinv. H of a valid
+/// model is always positive definite; should it not be (corrupt state), data.H_factorized is
+/// false and H⁻¹ is the last good one. Requires computeInertiaMatrix and computeJacobian.
 void factorizeInertia(Data& data);
 
 /// The Coriolis matrix C(q, q̇) into data.C, the factorisation for which Ḣ − 2C is

@@ -1,29 +1,22 @@
 #include "control/model/indices.h"
 
+#include "control/model/cholesky.h"
+
 namespace teleloco {
-namespace {
-
-/// sqrt(det(A)) of a symmetric positive-definite A from its Cholesky factor; 0 if A is not
-/// numerically positive definite.
-template <typename Llt>
-double sqrtDeterminant(const Llt& llt) {
-  if (llt.info() != Eigen::Success) return 0.0;
-  return llt.matrixLLT().diagonal().prod();
-}
-
-}  // namespace
-
 void computeManipulability(Data& data) {
   Mat6 jjt;
   jjt.noalias() = data.J * data.J.transpose();
-  const Eigen::LLT<Mat6> llt(jjt);
-  data.m = sqrtDeterminant(llt);
-  if (data.m <= 0.0) {
+  Mat6 L;
+  if (!choleskyFactor<6>(jjt, L)) {
     data.m = 0.0;
     data.grad_m.setZero();
     return;
   }
-  const Jacobian W = llt.solve(data.J);  // (J Jᵀ)⁻¹ J
+  data.m = sqrtDeterminant<6>(L);
+  Mat6 jjt_inv;
+  choleskyInverse<6>(L, jjt_inv);
+  Jacobian W;
+  W.noalias() = jjt_inv * data.J;  // (J Jᵀ)⁻¹ J
 
   // ⟨W, ∂J/∂q_k⟩ splits into columns i ≥ k, where ∂J_i = z_k × J_i, giving z_k · Σ_{i≥k} u_i
   // with u_i = J_v,i × W_v,i + J_ω,i × W_ω,i; and columns i < k, where only the tip moves,
@@ -46,7 +39,8 @@ void computeManipulability(Data& data) {
 void computeDynamicManipulability(Data& data) {
   Mat6 weighted;
   weighted.noalias() = data.JHinv * data.JHinv.transpose();  // J H⁻¹ H⁻ᵀ Jᵀ
-  data.m_dyn = sqrtDeterminant(Eigen::LLT<Mat6>(weighted));
+  Mat6 L;
+  data.m_dyn = choleskyFactor<6>(weighted, L) ? sqrtDeterminant<6>(L) : 0.0;
 }
 
 double jointVelocityIndex(const Model& model, const VecN& qd) {

@@ -5,11 +5,20 @@
 namespace teleloco {
 namespace {
 
-/// Rotation by angle [rad] about a unit axis (Rodrigues' formula).
-Mat3 axisRotation(const Vec3& axis, double angle) {
+/// R · Rot(axis, angle): the joint frame R turned about a unit axis by angle [rad]. Most arms'
+/// joints turn about their frame's z axis (every Panda joint does); that case is a plain
+/// mixing of two columns, the general one Rodrigues' formula.
+Mat3 rotateAboutAxis(const Mat3& R, const Vec3& axis, double angle) {
   const double s = std::sin(angle);
   const double c = std::cos(angle);
-  return c * Mat3::Identity() + s * skew(axis) + (1.0 - c) * axis * axis.transpose();
+  if (axis.x() == 0.0 && axis.y() == 0.0 && axis.z() == 1.0) {
+    Mat3 out;
+    out.col(0) = c * R.col(0) + s * R.col(1);
+    out.col(1) = c * R.col(1) - s * R.col(0);
+    out.col(2) = R.col(2);
+    return out;
+  }
+  return R * (c * Mat3::Identity() + s * skew(axis) + (1.0 - c) * axis * axis.transpose());
 }
 
 }  // namespace
@@ -21,7 +30,7 @@ void forwardKinematics(const Model& model, Data& data, const VecN& q) {
     const Pose joint = parent * model.parent_to_joint[i];
     const Vec3& axis = model.axis[i];
     Pose& body = data.oMi[i];
-    body.R = joint.R * axisRotation(axis, q(static_cast<Eigen::Index>(i)));
+    body.R = rotateAboutAxis(joint.R, axis, q(static_cast<Eigen::Index>(i)));
     body.p = joint.p;
     data.z[i] = joint.R * axis;
     data.com[i] = body.act(model.body[i].com);

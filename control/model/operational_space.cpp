@@ -1,5 +1,7 @@
 #include "control/model/operational_space.h"
 
+#include "control/model/cholesky.h"
+
 namespace teleloco {
 
 void computeOperationalSpace(Data& data, const OperationalSpaceSettings& settings) {
@@ -10,14 +12,14 @@ void computeOperationalSpace(Data& data, const OperationalSpaceSettings& setting
     const double ratio = 1.0 - data.m / settings.manipulability_threshold;
     damping = settings.max_damping * ratio * ratio;
   }
-  Eigen::LLT<Mat6> llt(inverse_inertia + damping * Mat6::Identity());
-  if (llt.info() != Eigen::Success) {
+  Mat6 L;
+  if (!choleskyFactor<6>(inverse_inertia + damping * Mat6::Identity(), L)) {
     // Rank lost numerically while m is still above the threshold: take the full damping.
     damping = settings.max_damping;
-    llt.compute(inverse_inertia + damping * Mat6::Identity());
+    if (!choleskyFactor<6>(inverse_inertia + damping * Mat6::Identity(), L)) return;
   }
   data.lambda_damping = damping;
-  data.Lambda = llt.solve(Mat6::Identity());
+  choleskyInverse<6>(L, data.Lambda);
   data.Jbar.noalias() = data.JHinv.transpose() * data.Lambda;
   data.N.setIdentity();
   data.N.noalias() -= data.J.transpose() * data.Jbar.transpose();

@@ -1,6 +1,9 @@
 // teleloco's kinematics and dynamics against KDL on the same URDF, at 1 000 random states.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "control/model/dynamics.h"
 #include "control/model/kinematics.h"
 #include "control/model/update.h"
@@ -26,12 +29,38 @@ testing::AssertionResult agrees(const A& a, const B& b, double floor = 1e-9) {
                                      << a << "\nKDL:\n" << b;
 }
 
-class ModelVsKdl : public testing::TestWithParam<Vec3> {};
+/// The Panda with every joint axis tilted off its frame's z axis (a different arm, same format):
+/// exercises the general-axis path of the kinematics, which the Panda itself never takes.
+std::string tiltedAxesModel() {
+  std::ifstream in(kPanda);
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string urdf = text.str();
+  const char* axes[] = {"0.6 0 0.8", "0 1 0", "1 0 0", "0 -0.8 0.6",
+                        "0.48 0.6 0.64", "0 0 -1", "-1 0 0"};
+  std::size_t at = 0;
+  for (const char* axis : axes) {
+    at = urdf.find("<axis xyz=\"0 0 1\"/>", at);
+    urdf.replace(at, 19, std::string("<axis xyz=\"") + axis + "\"/>");
+  }
+  const std::string path = testing::TempDir() + "/tilted_axes.urdf";
+  std::ofstream(path) << urdf;
+  return path;
+}
+
+struct Case {
+  const char* name;
+  bool tilted;
+  Vec3 gravity;
+};
+
+class ModelVsKdl : public testing::TestWithParam<Case> {};
 
 TEST_P(ModelVsKdl, AgreesOnRandomStates) {
-  const Vec3 gravity = GetParam();
-  const Model model = loadUrdfModel(kPanda, {"panda_link0", "panda_link8", gravity});
-  test::KdlReference kdl(kPanda, "panda_link0", "panda_link8", gravity);
+  const Vec3 gravity = GetParam().gravity;
+  const std::string urdf = GetParam().tilted ? tiltedAxesModel() : kPanda;
+  const Model model = loadUrdfModel(urdf, {"panda_link0", "panda_link8", gravity});
+  test::KdlReference kdl(urdf, "panda_link0", "panda_link8", gravity);
   test::RandomStates random(model, 2024);
   Data data;
   test::KdlResult ref;
@@ -72,8 +101,11 @@ TEST(ModelVsKdlFrames, EveryLinkFrame) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Gravity, ModelVsKdl,
-                         testing::Values(Vec3(0, 0, -9.81), Vec3(1.5, -2.0, -9.0)));
+INSTANTIATE_TEST_SUITE_P(Models, ModelVsKdl,
+                         testing::Values(Case{"Panda", false, Vec3(0, 0, -9.81)},
+                                         Case{"PandaTiltedGravity", false, Vec3(1.5, -2.0, -9.0)},
+                                         Case{"TiltedAxes", true, Vec3(0, 0, -9.81)}),
+                         [](const testing::TestParamInfo<Case>& c) { return c.param.name; });
 
 }  // namespace
 }  // namespace teleloco

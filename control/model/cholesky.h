@@ -1,0 +1,64 @@
+#pragma once
+/// @file cholesky.h
+/// Cholesky factor and inverse of small fixed-size symmetric positive-definite matrices (the
+/// 7×7 joint inertia, the 6×6 operational-space and manipulability matrices). Plain loops with
+/// compile-time bounds: the compiler unrolls them, and for these sizes they run about twice as
+/// fast as Eigen's general LLT followed by a solve against the identity.
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+namespace teleloco {
+
+template <int n>
+using Square = Eigen::Matrix<double, n, n>;
+
+/// Lower factor L with A = L Lᵀ (only A's lower triangle is read; L's upper triangle is left
+/// as it was). False, with L partly written, if A is not numerically positive definite.
+template <int n>
+[[nodiscard]] bool choleskyFactor(const Square<n>& A, Square<n>& L) {
+  for (int j = 0; j < n; ++j) {
+    double d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
+    if (!(d > 0.0)) return false;  // also catches NaN
+    L(j, j) = std::sqrt(d);
+    const double inv = 1.0 / L(j, j);
+    for (int i = j + 1; i < n; ++i) {
+      double s = A(i, j);
+      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      L(i, j) = s * inv;
+    }
+  }
+  return true;
+}
+
+/// A⁻¹ = L⁻ᵀ L⁻¹ from the lower factor of A.
+template <int n>
+void choleskyInverse(const Square<n>& L, Square<n>& A_inv) {
+  double M[n][n] = {};  // L⁻¹, lower triangular
+  for (int j = 0; j < n; ++j) {
+    M[j][j] = 1.0 / L(j, j);
+    for (int i = j + 1; i < n; ++i) {
+      double s = 0.0;
+      for (int k = j; k < i; ++k) s -= L(i, k) * M[k][j];
+      M[i][j] = s / L(i, i);
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      double s = 0.0;
+      for (int k = i; k < n; ++k) s += M[k][i] * M[k][j];
+      A_inv(i, j) = s;
+      A_inv(j, i) = s;
+    }
+  }
+}
+
+/// sqrt(det(A)) from A's lower Cholesky factor.
+template <int n>
+double sqrtDeterminant(const Square<n>& L) {
+  return L.diagonal().prod();
+}
+
+}  // namespace teleloco
