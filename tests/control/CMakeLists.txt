@@ -2,6 +2,10 @@ teleloco_add_test(test_model
   SOURCES model/test_urdf_loader.cpp model/test_model_identities.cpp model/test_model_alloc.cpp
   LIBS teleloco_urdf)
 
+teleloco_add_test(test_hqp
+  SOURCES hqp/test_kinematic_box.cpp hqp/test_tasks.cpp
+  LIBS teleloco_hqp teleloco_urdf)
+
 # KDL (test-only, host only) is the independent reference for kinematics and dynamics.
 if(NOT CMAKE_CROSSCOMPILING)
   teleloco_add_test(test_model_vs_kdl
