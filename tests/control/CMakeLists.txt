@@ -3,7 +3,7 @@ teleloco_add_test(test_model
   LIBS teleloco_urdf)
 
 teleloco_add_test(test_hqp
-  SOURCES hqp/test_kinematic_box.cpp hqp/test_tasks.cpp
+  SOURCES hqp/test_kinematic_box.cpp hqp/test_tasks.cpp hqp/test_solver.cpp hqp/hqp_reference.cpp
   LIBS teleloco_hqp teleloco_urdf)
 
 # KDL (test-only, host only) is the independent reference for kinematics and dynamics.

@@ -1,0 +1,70 @@
+#pragma once
+/// @file solver.h
+/// Exact strict-priority (lexicographic) least squares under hard bounds: level k minimises
+/// ‖A_k x − b_k‖² over the points that keep every higher level j at its optimum
+/// (A_j x = A_j x*_j, paper eq. 5) and satisfy lower ≤ x ≤ upper.
+///
+/// Each level is a primal active-set method on the bounds, in the nullspace of the higher
+/// levels' equalities: the iterate is always feasible, the objective never rises, rank is decided
+/// with a tolerance (rank-revealing QR), and the iterations are capped for the whole solve. When
+/// the cap is hit the best feasible point found so far is returned with kIterationLimit. The
+/// working set of each level is kept and seeds the next solve (warm start). No allocation, no
+/// exceptions.
+
+#include <Eigen/Core>
+#include <array>
+
+#include "control/hqp/problem.h"
+
+namespace teleloco::hqp {
+
+enum class Status : unsigned char {
+  kOk,              ///< every level solved to optimality
+  kIterationLimit,  ///< the cap was hit: x is feasible and the best point found
+  kInvalidBounds,   ///< lower > upper or a non-finite bound: x is the previous answer, clipped
+  kInvalidProblem,  ///< a non-finite coefficient: x is the previous answer, clipped
+};
+
+const char* toString(Status status);
+
+struct Settings {
+  int max_iterations = 64;      ///< active-set iterations for the whole solve (all levels)
+  double rank_tolerance = 1e-9; ///< relative to the largest pivot of each QR
+};
+
+struct Result {
+  Status status = Status::kOk;
+  Vector x = Vector::Zero();
+  std::array<double, kMaxLevels> objectives{};  ///< ‖A_k x − b_k‖² per level (no damping term)
+  int iterations = 0;
+};
+
+class Solver {
+ public:
+  explicit Solver(Settings settings = {}) : settings_(settings) {}
+
+  /// Solves the hierarchy. Warm-started from the previous solve's working sets unless reset().
+  const Result& solve(const Problem& problem);
+
+  /// Forget the previous solve (cold start).
+  void reset();
+
+  const Result& result() const { return result_; }
+
+ private:
+  /// Per variable: 0 free, −1 held at its lower bound, +1 held at its upper bound.
+  using ActiveSet = std::array<signed char, kVars>;
+  using Equalities = Eigen::Matrix<double, Eigen::Dynamic, kVars, 0, kVars, kVars>;
+
+  bool solveLevel(const Problem& p, const Level& level, ActiveSet& active, Vector& x,
+                  int& iterations_left);
+  void appendEqualities(const Level& level);
+
+  Settings settings_;
+  Result result_;
+  std::array<ActiveSet, kMaxLevels> warm_{};  // the working sets the last solve ended with
+  bool have_warm_ = false;
+  Equalities E_ = Equalities(0, kVars);  // orthonormal rows spanning the higher levels' A
+};
+
+}  // namespace teleloco::hqp

@@ -1,0 +1,175 @@
+// The strict-priority solver against the enumeration reference, and its properties.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "control/hqp/solver.h"
+#include "tests/control/hqp/hqp_reference.h"
+#include "tests/support/alloc_guard.h"
+
+namespace teleloco::hqp {
+namespace {
+
+struct Generator {
+  std::mt19937_64 rng;
+  explicit Generator(unsigned seed) : rng(seed) {}
+
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+  int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); }
+  Eigen::MatrixXd matrix(int rows, int cols) {
+    Eigen::MatrixXd M(rows, cols);
+    for (int i = 0; i < rows; ++i)
+      for (int j = 0; j < cols; ++j) M(i, j) = uniform(-1, 1);
+    return M;
+  }
+
+  /// A random hierarchy over `used` variables (the rest pinned at 0): rank-deficient tasks,
+  /// unreachable targets, tight and offset bounds, weighted tasks sharing a level, damping.
+  Problem problem(int used) {
+    Problem p;
+    for (int i = 0; i < kVars; ++i) {
+      if (i >= used) {
+        p.lower(i) = p.upper(i) = 0.0;
+        continue;
+      }
+      switch (integer(0, 3)) {
+        case 0: p.lower(i) = -uniform(0.05, 1); p.upper(i) = uniform(0.05, 1); break;
+        case 1: p.lower(i) = uniform(0.1, 0.4); p.upper(i) = p.lower(i) + uniform(0.01, 0.5); break;
+        case 2: p.lower(i) = -10; p.upper(i) = 10; break;
+        default: p.lower(i) = p.upper(i) = uniform(-0.5, 0.5); break;  // pinned
+      }
+    }
+    p.clearLevels();
+    const int levels = integer(1, 3);
+    for (int k = 0; k < levels; ++k) {
+      const int tasks = integer(1, 2);
+      for (int t = 0; t < tasks; ++t) {
+        const int rows = integer(1, std::max(1, used));
+        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, kVars);
+        const int rank = integer(0, 3) == 0 ? integer(1, std::max(1, std::min(rows, used) - 1))
+                                            : std::min(rows, used);
+        A.leftCols(used) = matrix(rows, rank) * matrix(rank, used);
+        const double reach = integer(0, 2) == 0 ? 5.0 : 0.5;  // unreachable targets too
+        Eigen::VectorXd b = reach * matrix(rows, 1);
+        EXPECT_TRUE(p.addTask(k, A, b, integer(0, 1) ? 1.0 : uniform(0.1, 10)));
+      }
+      if (integer(0, 4) == 0) p.levels[static_cast<std::size_t>(k)].damping = uniform(0.01, 0.3);
+    }
+    return p;
+  }
+};
+
+void expectMatchesReference(const Problem& p, int used, const Result& r, int instance) {
+  const test::ReferenceSolution ref = test::solveByEnumeration(p, used);
+  ASSERT_TRUE(ref.feasible);
+  ASSERT_EQ(r.status, Status::kOk) << "instance " << instance;
+  for (int k = 0; k < p.level_count; ++k) {
+    const double f_ref = ref.objectives[static_cast<std::size_t>(k)];
+    const double f = r.objectives[static_cast<std::size_t>(k)];
+    ASSERT_NEAR(f, f_ref, 1e-8 * std::max(1.0, f_ref))
+        << "instance " << instance << " level " << k << "\nsolver x " << r.x.transpose()
+        << "\nreference x " << ref.x.transpose();
+  }
+}
+
+TEST(HqpSolver, MatchesTheEnumerationReferenceOnSmallRandomHierarchies) {
+  Generator g(1);
+  Solver solver;
+  for (int instance = 0; instance < 3000; ++instance) {
+    const int used = g.integer(1, 4);
+    const Problem p = g.problem(used);
+    solver.reset();
+    const Result& r = solver.solve(p);
+    expectMatchesReference(p, used, r, instance);
+    ASSERT_TRUE(((r.x - p.lower).array() >= 0).all() && ((p.upper - r.x).array() >= 0).all());
+  }
+}
+
+TEST(HqpSolver, MatchesTheEnumerationReferenceOnSevenVariables) {
+  Generator g(2);
+  Solver solver;
+  for (int instance = 0; instance < 60; ++instance) {
+    const Problem p = g.problem(kVars);
+    solver.reset();
+    expectMatchesReference(p, kVars, solver.solve(p), instance);
+  }
+}
+
+TEST(HqpSolver, WarmStartGivesTheColdAnswer) {
+  Generator g(3);
+  Solver warm;
+  Solver cold;
+  for (int instance = 0; instance < 2000; ++instance) {
+    const Problem p = g.problem(g.integer(1, kVars));
+    const Result& rw = warm.solve(p);
+    cold.reset();
+    const Result& rc = cold.solve(p);
+    ASSERT_EQ(rw.status, Status::kOk);
+    for (int k = 0; k < p.level_count; ++k) {
+      const auto l = static_cast<std::size_t>(k);
+      ASSERT_NEAR(rw.objectives[l], rc.objectives[l], 1e-9 * std::max(1.0, rc.objectives[l]));
+    }
+  }
+}
+
+TEST(HqpSolver, ALowerLevelNeverWorsensAHigherOne) {
+  Generator g(4);
+  Solver solver;
+  for (int instance = 0; instance < 2000; ++instance) {
+    Problem p = g.problem(g.integer(1, kVars));
+    if (p.level_count < 2) continue;
+    solver.reset();
+    const Result full = solver.solve(p);
+    p.level_count -= 1;
+    solver.reset();
+    const Result fewer = solver.solve(p);
+    for (int k = 0; k < p.level_count; ++k) {
+      const auto l = static_cast<std::size_t>(k);
+      ASSERT_LE(full.objectives[l], fewer.objectives[l] + 1e-9 * std::max(1.0, fewer.objectives[l]));
+    }
+  }
+}
+
+TEST(HqpSolver, HonoursTheIterationCapWithAFeasiblePoint) {
+  Generator g(5);
+  int limited = 0;
+  for (int instance = 0; instance < 500; ++instance) {
+    Solver solver(Settings{2, 1e-9});
+    const Problem p = g.problem(kVars);
+    const Result& r = solver.solve(p);
+    ASSERT_LE(r.iterations, 2);
+    ASSERT_TRUE(((r.x - p.lower).array() >= 0).all() && ((p.upper - r.x).array() >= 0).all());
+    if (r.status == Status::kIterationLimit) ++limited;
+  }
+  EXPECT_GT(limited, 0);  // the cap did bite on some instances
+}
+
+TEST(HqpSolver, RejectsInconsistentBoundsAndNonFiniteData) {
+  Solver solver;
+  Problem p;
+  p.clearLevels();
+  ASSERT_TRUE(p.addTask(0, Eigen::Matrix<double, 1, kVars>::Ones(), Eigen::Matrix<double, 1, 1>(1.0)));
+  p.lower(2) = 0.5;
+  p.upper(2) = 0.4;
+  EXPECT_EQ(solver.solve(p).status, Status::kInvalidBounds);
+  p.upper(2) = 0.6;
+  p.levels[0].b(0) = std::nan("");
+  const Result& r = solver.solve(p);
+  EXPECT_EQ(r.status, Status::kInvalidProblem);
+  EXPECT_TRUE(((r.x - p.lower).array() >= 0).all() && ((p.upper - r.x).array() >= 0).all());
+}
+
+TEST(HqpSolver, SolvesWithoutAllocating) {
+  Generator g(6);
+  std::vector<Problem> problems;
+  for (int i = 0; i < 100; ++i) problems.push_back(g.problem(g.integer(1, kVars)));
+  Solver solver;
+  double checksum = 0.0;
+  test::AllocationGuard guard;
+  for (int i = 0; i < 100000; ++i) checksum += solver.solve(problems[static_cast<std::size_t>(i % 100)]).x(0);
+  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_TRUE(std::isfinite(checksum));
+}
+
+}  // namespace
+}  // namespace teleloco::hqp
