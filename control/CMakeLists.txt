@@ -14,5 +14,5 @@ add_library(teleloco_urdf model/urdf_loader.cpp)
 target_link_libraries(teleloco_urdf PUBLIC teleloco_model PRIVATE urdfdom::urdfdom_model teleloco_flags)
 
 # The hierarchical QP, its tasks and constraints (paper Sec. II-B to II-E).
-add_library(teleloco_hqp hqp/kinematic_box.cpp hqp/tasks.cpp hqp/solver.cpp)
+add_library(teleloco_hqp hqp/kinematic_box.cpp hqp/tasks.cpp hqp/solver.cpp hqp/general_rows.cpp)
 target_link_libraries(teleloco_hqp PUBLIC teleloco_model PRIVATE teleloco_flags)

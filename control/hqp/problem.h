@@ -13,18 +13,23 @@
 
 namespace teleloco::hqp {
 
-inline constexpr int kVars = kDof;     ///< variables (joint velocities)
-inline constexpr int kMaxLevels = 4;   ///< priority levels
+inline constexpr int kVars = kDof;     ///< variables of the arm's stack (joint velocities)
+inline constexpr int kMaxLevels = 4;   ///< priority levels a caller may use
+/// Level slots of a problem: one more than kMaxLevels, for the general-row layer's own level.
+inline constexpr int kLevelSlots = kMaxLevels + 1;
 inline constexpr int kMaxRows = 16;    ///< least-squares rows per level (all its tasks together)
 
-using Vector = Eigen::Matrix<double, kVars, 1>;
-using LevelMatrix = Eigen::Matrix<double, Eigen::Dynamic, kVars, Eigen::RowMajor, kMaxRows, kVars>;
+template <int N>
+using BasicVector = Eigen::Matrix<double, N, 1>;
+template <int N>
+using LevelMatrix = Eigen::Matrix<double, Eigen::Dynamic, N, Eigen::RowMajor, kMaxRows, N>;
 using LevelVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
 
 /// One priority level: the rows of all its tasks, each task's rows scaled by sqrt(weight), so
 /// that ‖A x − b‖² = Σ_i w_i ‖A_i x − b_i‖² (soft priority inside a level).
-struct Level {
-  LevelMatrix A = LevelMatrix(0, kVars);
+template <int N>
+struct BasicLevel {
+  LevelMatrix<N> A = LevelMatrix<N>(0, N);
   LevelVector b = LevelVector(0);
   /// Optional damping μ ≥ 0: the level minimises ‖A x − b‖² + μ² ‖x‖², which keeps the answer
   /// bounded and smooth where A loses rank (damped least squares). Lower levels keep A x, not
@@ -32,16 +37,22 @@ struct Level {
   double damping = 0.0;
 };
 
-struct Problem {
-  Vector lower = Vector::Constant(-1.0);  ///< hard bounds on x, lower ≤ upper
-  Vector upper = Vector::Constant(1.0);
-  std::array<Level, kMaxLevels> levels;
+/// N variables: kVars for the arm's stack; the general-row layer adds slack variables.
+template <int N>
+struct BasicProblem {
+  static constexpr int kSize = N;
+  BasicVector<N> lower = BasicVector<N>::Constant(-1.0);  ///< hard bounds on x, lower ≤ upper
+  BasicVector<N> upper = BasicVector<N>::Constant(1.0);
+  std::array<BasicLevel<N>, kLevelSlots> levels;
   int level_count = 0;
+  /// Damping acts on the first `damped` variables only (the general-row layer's slacks are not
+  /// the caller's variables).
+  int damped = N;
 
   /// Empties the levels (bounds stay as they are).
   void clearLevels() {
-    for (Level& l : levels) {
-      l.A.resize(0, kVars);
+    for (BasicLevel<N>& l : levels) {
+      l.A.resize(0, N);
       l.b.resize(0);
       l.damping = 0.0;
     }
@@ -53,13 +64,13 @@ struct Problem {
   template <typename MatA, typename VecB>
   [[nodiscard]] bool addTask(int level, const Eigen::MatrixBase<MatA>& A,
                              const Eigen::MatrixBase<VecB>& b, double weight = 1.0) {
-    if (level < 0 || level >= kMaxLevels || level > level_count) return false;
-    Level& l = levels[static_cast<std::size_t>(level)];
+    if (level < 0 || level >= kLevelSlots || level > level_count) return false;
+    BasicLevel<N>& l = levels[static_cast<std::size_t>(level)];
     const Eigen::Index rows = A.rows();
     const Eigen::Index start = l.A.rows();
-    if (start + rows > kMaxRows || A.cols() != kVars || b.size() != rows) return false;
+    if (start + rows > kMaxRows || A.cols() != N || b.size() != rows) return false;
     const double s = std::sqrt(weight);
-    l.A.conservativeResize(start + rows, kVars);
+    l.A.conservativeResize(start + rows, N);
     l.b.conservativeResize(start + rows);
     l.A.middleRows(start, rows) = s * A;
     l.b.segment(start, rows) = s * b;
@@ -67,5 +78,9 @@ struct Problem {
     return true;
   }
 };
+
+using Vector = BasicVector<kVars>;
+using Level = BasicLevel<kVars>;
+using Problem = BasicProblem<kVars>;
 
 }  // namespace teleloco::hqp

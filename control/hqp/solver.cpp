@@ -1,5 +1,6 @@
 #include "control/hqp/solver.h"
 
+#include "control/hqp/general_rows.h"
 #include "control/hqp/least_squares.h"
 
 #include <Eigen/QR>
@@ -9,17 +10,23 @@
 namespace teleloco::hqp {
 namespace {
 
-constexpr int kStackRows = kMaxRows + kVars;  // a level's rows plus its damping rows
-using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kVars, kVars>;
-using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kVars, 1>;
-using Stack = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kStackRows, kVars>;
-using StackVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kStackRows, 1>;
-using Span = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kVars, kVars + kMaxRows>;
+template <int N>
+using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
+template <int N>
+using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, N, 1>;
+// A level's rows plus its damping rows.
+template <int N>
+using Stack = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows + N, N>;
+template <int N>
+using StackVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows + N, 1>;
+template <int N>
+using Span = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N + kMaxRows>;
 
-bool finite(const Problem& p) {
+template <int N>
+bool finite(const BasicProblem<N>& p) {
   if (!p.lower.allFinite() || !p.upper.allFinite()) return false;
   for (int k = 0; k < p.level_count; ++k) {
-    const Level& l = p.levels[static_cast<std::size_t>(k)];
+    const BasicLevel<N>& l = p.levels[static_cast<std::size_t>(k)];
     if (!l.A.allFinite() || !l.b.allFinite() || !std::isfinite(l.damping) || l.damping < 0.0) {
       return false;
     }
@@ -27,7 +34,10 @@ bool finite(const Problem& p) {
   return true;
 }
 
-Vector clip(const Vector& x, const Problem& p) { return x.cwiseMax(p.lower).cwiseMin(p.upper); }
+template <int N>
+BasicVector<N> clip(const BasicVector<N>& x, const BasicProblem<N>& p) {
+  return x.cwiseMax(p.lower).cwiseMin(p.upper);
+}
 
 }  // namespace
 
@@ -37,23 +47,26 @@ const char* toString(Status status) {
     case Status::kIterationLimit: return "iteration_limit";
     case Status::kInvalidBounds: return "invalid_bounds";
     case Status::kInvalidProblem: return "invalid_problem";
+    case Status::kInfeasibleConstraints: return "infeasible_constraints";
   }
   return "unknown";
 }
 
-void Solver::reset() {
+template <int N>
+void BasicSolver<N>::reset() {
   have_warm_ = false;
   result_ = Result{};
 }
 
-const Result& Solver::solve(const Problem& p) {
+template <int N>
+const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
   result_.iterations = 0;
   result_.objectives.fill(0.0);
   if (!p.lower.allFinite() || !p.upper.allFinite() || (p.lower.array() > p.upper.array()).any()) {
     result_.status = Status::kInvalidBounds;
     return result_;
   }
-  if (!finite(p) || p.level_count < 0 || p.level_count > kMaxLevels) {
+  if (!finite(p) || p.level_count < 0 || p.level_count > kLevelSlots) {
     result_.status = Status::kInvalidProblem;
     result_.x = clip(result_.x, p);
     return result_;
@@ -61,7 +74,7 @@ const Result& Solver::solve(const Problem& p) {
 
   // Start from the previous answer (or zero), inside the bounds.
   Vector x = clip(have_warm_ ? result_.x : Vector::Zero(), p);
-  E_.resize(0, kVars);
+  E_.resize(0, N);
   ActiveSet active{};
   int iterations_left = settings_.max_iterations;
   Status status = Status::kOk;
@@ -70,7 +83,7 @@ const Result& Solver::solve(const Problem& p) {
     const Level& level = p.levels[level_index];
     // Working set: what the higher level ended with, what this level ended with last tick
     // where it still holds, and every variable whose bounds pin it.
-    for (int i = 0; i < kVars; ++i) {
+    for (int i = 0; i < N; ++i) {
       const auto v = static_cast<std::size_t>(i);
       const signed char warm = have_warm_ ? warm_[level_index][v] : 0;
       if (p.lower(i) == p.upper(i)) {
@@ -81,7 +94,7 @@ const Result& Solver::solve(const Problem& p) {
         active[v] = 1;
       }
     }
-    if (E_.rows() < kVars && status == Status::kOk) {
+    if (E_.rows() < N && status == Status::kOk) {
       if (!solveLevel(p, level, active, x, iterations_left)) status = Status::kIterationLimit;
     }
     warm_[level_index] = active;
@@ -98,28 +111,29 @@ const Result& Solver::solve(const Problem& p) {
   return result_;
 }
 
-bool Solver::solveLevel(const Problem& p, const Level& level, ActiveSet& active, Vector& x,
-                        int& iterations_left) {
+template <int N>
+bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet& active,
+                                Vector& x, int& iterations_left) {
   const Eigen::Index m = level.A.rows();
   const Eigen::Index r = E_.rows();
   const double mu = level.damping;
   const double scale = 1.0 + level.A.norm() * (level.A.norm() * x.norm() + level.b.norm());
 
-  std::array<int, kVars> free_index{};
-  Small Et;         // E restricted to the free variables, transposed (f × r)
-  Small Z;          // orthonormal basis of its nullspace (f × d)
-  Stack M;          // [A_F Z; μ Z]
-  StackVector rhs;  // [b − A x; −μ x_F]
-  Eigen::ColPivHouseholderQR<Small> nullspace_qr(kVars, kVars);
+  std::array<int, N> free_index{};
+  Small<N> Et;         // E restricted to the free variables, transposed (f × r)
+  Small<N> Z;          // orthonormal basis of its nullspace (f × d)
+  Stack<N> M;          // [A_F Z; μ Z]
+  StackVector<N> rhs;  // [b − A x; −μ x_F]
+  Eigen::ColPivHouseholderQR<Small<N>> nullspace_qr(N, N);
   nullspace_qr.setThreshold(settings_.rank_tolerance);
-  Eigen::ColPivHouseholderQR<Stack> lsq(kStackRows, kVars);
+  Eigen::ColPivHouseholderQR<Stack<N>> lsq(kMaxRows + N, N);
   lsq.setThreshold(settings_.rank_tolerance);
-  SmallVector y;
+  SmallVector<N> y;
 
   while (iterations_left > 0) {
     --iterations_left;
     int f = 0;
-    for (int i = 0; i < kVars; ++i) {
+    for (int i = 0; i < N; ++i) {
       if (active[static_cast<std::size_t>(i)] == 0) free_index[static_cast<std::size_t>(f++)] = i;
     }
 
@@ -132,7 +146,7 @@ bool Solver::solveLevel(const Problem& p, const Level& level, ActiveSet& active,
       if (r > 0) {
         nullspace_qr.compute(Et);
         rank = static_cast<int>(nullspace_qr.rank());
-        Z = Small(nullspace_qr.householderQ()).rightCols(f - rank);
+        Z = Small<N>(nullspace_qr.householderQ()).rightCols(f - rank);
       } else {
         Z.setIdentity(f, f);
       }
@@ -147,12 +161,17 @@ bool Solver::solveLevel(const Problem& p, const Level& level, ActiveSet& active,
         }
         rhs.head(m) = level.b - level.A * x;
         if (mu > 0.0) {
-          M.bottomRows(f) = mu * Z;
-          for (int j = 0; j < f; ++j) rhs(m + j) = -mu * x(free_index[static_cast<std::size_t>(j)]);
+          // Rows μ x_i of the damped variables (the others get zero rows).
+          for (int j = 0; j < f; ++j) {
+            const int i = free_index[static_cast<std::size_t>(j)];
+            const double weight = i < p.damped ? mu : 0.0;
+            M.row(m + j) = weight * Z.row(j);
+            rhs(m + j) = -weight * x(i);
+          }
         }
         lsq.compute(M);
         minimumNormSolve(lsq, rhs, y);
-        const SmallVector step_free = Z * y;
+        const SmallVector<N> step_free = Z * y;
         for (int j = 0; j < f; ++j) step(free_index[static_cast<std::size_t>(j)]) = step_free(j);
       }
     }
@@ -160,21 +179,21 @@ bool Solver::solveLevel(const Problem& p, const Level& level, ActiveSet& active,
     if (step.cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + x.cwiseAbs().maxCoeff())) {
       // Stationary on the working set: release the bound whose multiplier has the wrong sign.
       Vector gradient = level.A.transpose() * (level.A * x - level.b);
-      if (mu > 0.0) gradient += mu * mu * x;
+      if (mu > 0.0) gradient.head(p.damped) += mu * mu * x.head(p.damped);
       Vector lambda = gradient;
       if (r > 0 && f > 0 && rank > 0) {
-        SmallVector gradient_free(f);
+        SmallVector<N> gradient_free(f);
         for (int j = 0; j < f; ++j) gradient_free(j) = gradient(free_index[static_cast<std::size_t>(j)]);
-        const SmallVector eq_multipliers = nullspace_qr.solve(gradient_free);
+        const SmallVector<N> eq_multipliers = nullspace_qr.solve(gradient_free);
         lambda.noalias() -= E_.transpose() * eq_multipliers;
       } else if (r > 0 && f == 0) {
         // Everything is held: the equalities' multipliers from all variables at once.
-        const SmallVector eq_multipliers = E_.transpose().colPivHouseholderQr().solve(gradient);
+        const SmallVector<N> eq_multipliers = E_.transpose().colPivHouseholderQr().solve(gradient);
         lambda.noalias() -= E_.transpose() * eq_multipliers;
       }
       int release = -1;
       double worst = 1e-10 * scale;
-      for (int i = 0; i < kVars; ++i) {
+      for (int i = 0; i < N; ++i) {
         const signed char s = active[static_cast<std::size_t>(i)];
         if (s == 0 || p.lower(i) == p.upper(i)) continue;
         // At a lower bound the objective must not fall when x_i rises (λ ≥ 0), at an upper
@@ -214,21 +233,25 @@ bool Solver::solveLevel(const Problem& p, const Level& level, ActiveSet& active,
   return false;
 }
 
-void Solver::appendEqualities(const Level& level) {
+template <int N>
+void BasicSolver<N>::appendEqualities(const Level& level) {
   // Orthonormal rows spanning the row spaces of every level so far: later levels keep A x
   // (and so the objective) of all of them.
   const Eigen::Index r = E_.rows();
   const Eigen::Index m = level.A.rows();
-  if (m == 0 || r == kVars) return;
-  Span span(kVars, r + m);
+  if (m == 0 || r == N) return;
+  Span<N> span(N, r + m);
   span.leftCols(r) = E_.transpose();
   span.rightCols(m) = level.A.transpose();
-  Eigen::ColPivHouseholderQR<Span> qr(span.rows(), span.cols());
+  Eigen::ColPivHouseholderQR<Span<N>> qr(span.rows(), span.cols());
   qr.setThreshold(settings_.rank_tolerance);
   qr.compute(span);
   const Eigen::Index rank = qr.rank();
-  const Small Q = qr.householderQ();
+  const Small<N> Q = qr.householderQ();
   E_ = Q.leftCols(rank).transpose();
 }
+
+template class BasicSolver<kVars>;
+template class BasicSolver<kVars + kMaxGeneralRows>;
 
 }  // namespace teleloco::hqp

@@ -22,7 +22,10 @@ enum class Status : unsigned char {
   kOk,              ///< every level solved to optimality
   kIterationLimit,  ///< the cap was hit: x is feasible and the best point found
   kInvalidBounds,   ///< lower > upper or a non-finite bound: x is the previous answer, clipped
-  kInvalidProblem,  ///< a non-finite coefficient: x is the previous answer, clipped
+  kInvalidProblem,  ///< a non-finite coefficient or too many levels/rows: x is the previous
+                    ///< answer, clipped
+  kInfeasibleConstraints,  ///< the general rows cannot all hold within the bounds: x minimises
+                           ///< their violation, and the levels are solved from there
 };
 
 const char* toString(Status status);
@@ -32,16 +35,24 @@ struct Settings {
   double rank_tolerance = 1e-9; ///< relative to the largest pivot of each QR
 };
 
-struct Result {
+template <int N>
+struct BasicResult {
   Status status = Status::kOk;
-  Vector x = Vector::Zero();
-  std::array<double, kMaxLevels> objectives{};  ///< ‖A_k x − b_k‖² per level (no damping term)
+  BasicVector<N> x = BasicVector<N>::Zero();
+  std::array<double, kLevelSlots> objectives{};  ///< ‖A_k x − b_k‖² per level (no damping term)
   int iterations = 0;
 };
 
-class Solver {
+/// The solver for N variables (instantiated for kVars and for the general-row layer).
+template <int N>
+class BasicSolver {
  public:
-  explicit Solver(Settings settings = {}) : settings_(settings) {}
+  using Problem = BasicProblem<N>;
+  using Level = BasicLevel<N>;
+  using Vector = BasicVector<N>;
+  using Result = BasicResult<N>;
+
+  explicit BasicSolver(Settings settings = {}) : settings_(settings) {}
 
   /// Solves the hierarchy. Warm-started from the previous solve's working sets unless reset().
   const Result& solve(const Problem& problem);
@@ -50,11 +61,12 @@ class Solver {
   void reset();
 
   const Result& result() const { return result_; }
+  const Settings& settings() const { return settings_; }
 
  private:
   /// Per variable: 0 free, −1 held at its lower bound, +1 held at its upper bound.
-  using ActiveSet = std::array<signed char, kVars>;
-  using Equalities = Eigen::Matrix<double, Eigen::Dynamic, kVars, 0, kVars, kVars>;
+  using ActiveSet = std::array<signed char, N>;
+  using Equalities = Eigen::Matrix<double, Eigen::Dynamic, N, 0, N, N>;
 
   bool solveLevel(const Problem& p, const Level& level, ActiveSet& active, Vector& x,
                   int& iterations_left);
@@ -62,9 +74,12 @@ class Solver {
 
   Settings settings_;
   Result result_;
-  std::array<ActiveSet, kMaxLevels> warm_{};  // the working sets the last solve ended with
+  std::array<ActiveSet, kLevelSlots> warm_{};  // the working sets the last solve ended with
   bool have_warm_ = false;
-  Equalities E_ = Equalities(0, kVars);  // orthonormal rows spanning the higher levels' A
+  Equalities E_ = Equalities(0, N);  // orthonormal rows spanning the higher levels' A
 };
+
+using Result = BasicResult<kVars>;
+using Solver = BasicSolver<kVars>;
 
 }  // namespace teleloco::hqp

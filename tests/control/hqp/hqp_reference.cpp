@@ -32,14 +32,25 @@ void leastSquares(const MatrixXd& M, const VectorXd& rhs, VectorXd& solution, Ma
 }  // namespace
 
 ReferenceSolution solveByEnumeration(const hqp::Problem& p, int used) {
+  hqp::ConstrainedProblem cp;
+  cp.problem = p;
+  return solveByEnumeration(cp, used);
+}
+
+ReferenceSolution solveByEnumeration(const hqp::ConstrainedProblem& cp, int used) {
+  const hqp::Problem& p = cp.problem;
   const int n = hqp::kVars;
+  const MatrixXd C = cp.C;
+  const VectorXd lo = cp.lo;
+  const VectorXd hi = cp.hi;
+  const int general = static_cast<int>(C.rows());
   ReferenceSolution out;
   MatrixXd E(0, n);
   VectorXd e(0);
   VectorXd x_best = p.lower.cwiseMax(0.0).cwiseMin(p.upper);
 
   int patterns = 1;
-  for (int i = 0; i < used; ++i) patterns *= 3;
+  for (int i = 0; i < used + general; ++i) patterns *= 3;
 
   for (int k = 0; k < p.level_count; ++k) {
     const hqp::Level& level = p.levels[static_cast<std::size_t>(k)];
@@ -60,23 +71,42 @@ ReferenceSolution solveByEnumeration(const hqp::Problem& p, int used) {
         else if (choice == 0) free.push_back(i);
         else x(i) = choice == 1 ? p.lower(i) : p.upper(i);
       }
+      // General rows held at lo or hi join the equalities.
+      std::vector<int> held;
+      std::vector<double> held_value;
+      for (int g = 0; g < general; ++g) {
+        const int choice = c % 3;
+        c /= 3;
+        if (choice == 0) continue;
+        held.push_back(g);
+        held_value.push_back(choice == 1 ? lo(g) : hi(g));
+      }
+      const int h = static_cast<int>(held.size());
+      MatrixXd E_all(E.rows() + h, n);
+      VectorXd e_all(E.rows() + h);
+      E_all.topRows(E.rows()) = E;
+      e_all.head(E.rows()) = e;
+      for (int j = 0; j < h; ++j) {
+        E_all.row(E.rows() + j) = C.row(held[j]);
+        e_all(E.rows() + j) = held_value[j];
+      }
       const int f = static_cast<int>(free.size());
-      MatrixXd A_F(A.rows(), f), E_F(E.rows(), f);
+      MatrixXd A_F(A.rows(), f), E_F(E_all.rows(), f);
       for (int j = 0; j < f; ++j) {
         A_F.col(j) = A.col(free[j]);
-        E_F.col(j) = E.col(free[j]);
+        E_F.col(j) = E_all.col(free[j]);
       }
-      // Equalities of the higher levels on the free variables.
-      const VectorXd e_free = e - E * x;
+      // Equalities (higher levels, held rows) on the free variables.
+      const VectorXd e_free = e_all - E_all * x;
       VectorXd x0;
       MatrixXd N;
-      if (E.rows() > 0 && f > 0) {
+      if (E_all.rows() > 0 && f > 0) {
         leastSquares(E_F, e_free, x0, N);
       } else {
         x0 = VectorXd::Zero(f);
         N = MatrixXd::Identity(f, f);
       }
-      if ((E_F * x0 - e_free).norm() > kFeasible * (1.0 + e.norm())) continue;
+      if ((E_F * x0 - e_free).norm() > kFeasible * (1.0 + e_all.norm())) continue;
       // This level's objective over x0 + N y (with damping rows μ x_F).
       const VectorXd r = b - A * x - A_F * x0;
       MatrixXd M(A.rows() + (mu > 0 ? f : 0), N.cols());
@@ -98,6 +128,10 @@ ReferenceSolution solveByEnumeration(const hqp::Problem& p, int used) {
       for (int j = 0; j < f; ++j) x(free[j]) = x_F(j);
       if (((x - p.lower).array() < -kFeasible).any() || ((p.upper - x).array() < -kFeasible).any()) {
         continue;
+      }
+      if (general > 0) {
+        const VectorXd Cx = C * x;
+        if (((Cx - lo).array() < -kFeasible).any() || ((hi - Cx).array() < -kFeasible).any()) continue;
       }
       const double value = (A * x - b).squaredNorm() + mu * mu * x.squaredNorm();
       if (value < best) {

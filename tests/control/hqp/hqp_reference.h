@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "control/hqp/general_rows.h"
 #include "control/hqp/problem.h"
 
 namespace teleloco::test {
@@ -19,7 +20,9 @@ struct ReferenceSolution {
   bool feasible = true;
 };
 
-/// Solves p over its first `used` variables; the others must have lower == upper.
+/// Solves p over its first `used` variables; the others must have lower == upper. General rows
+/// (lo ≤ C x ≤ hi) take part in the enumeration as "inactive / at lo / at hi".
+ReferenceSolution solveByEnumeration(const hqp::ConstrainedProblem& p, int used);
 ReferenceSolution solveByEnumeration(const hqp::Problem& p, int used);
 
 }  // namespace teleloco::test

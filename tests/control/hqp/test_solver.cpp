@@ -59,11 +59,33 @@ struct Generator {
   }
 };
 
-void expectMatchesReference(const Problem& p, int used, const Result& r, int instance) {
+/// General rows around a random point inside the bounds (so they can hold), some of them equalities.
+ConstrainedProblem withGeneralRows(Generator& g, const Problem& p, int used) {
+  ConstrainedProblem cp;
+  cp.problem = p;
+  const int rows = g.integer(1, 2);
+  Vector inside;
+  for (int i = 0; i < kVars; ++i) inside(i) = g.uniform(p.lower(i), p.upper(i));
+  cp.C.setZero(rows, kVars);
+  cp.C.leftCols(used) = g.matrix(rows, used);
+  cp.lo.resize(rows);
+  cp.hi.resize(rows);
+  for (int j = 0; j < rows; ++j) {
+    const double at = cp.C.row(j).dot(inside);
+    const bool equality = g.integer(0, 3) == 0;
+    cp.lo(j) = equality ? at : at - g.uniform(0.0, 0.3);
+    cp.hi(j) = equality ? at : at + g.uniform(0.0, 0.3);
+  }
+  return cp;
+}
+
+template <typename P>
+void expectMatchesReference(const P& p, int used, const Result& r, int instance) {
   const test::ReferenceSolution ref = test::solveByEnumeration(p, used);
   ASSERT_TRUE(ref.feasible);
   ASSERT_EQ(r.status, Status::kOk) << "instance " << instance;
-  for (int k = 0; k < p.level_count; ++k) {
+  const int levels = static_cast<int>(ref.objectives.size());
+  for (int k = 0; k < levels; ++k) {
     const double f_ref = ref.objectives[static_cast<std::size_t>(k)];
     const double f = r.objectives[static_cast<std::size_t>(k)];
     ASSERT_NEAR(f, f_ref, 1e-8 * std::max(1.0, f_ref))
@@ -93,6 +115,38 @@ TEST(HqpSolver, MatchesTheEnumerationReferenceOnSevenVariables) {
     solver.reset();
     expectMatchesReference(p, kVars, solver.solve(p), instance);
   }
+}
+
+TEST(HqpSolver, GeneralRowsAreHardForEveryLevel) {
+  Generator g(7);
+  ConstrainedSolver solver;
+  for (int instance = 0; instance < 1000; ++instance) {
+    const int used = g.integer(1, 3);
+    const ConstrainedProblem cp = withGeneralRows(g, g.problem(used), used);
+    solver.reset();
+    const Result& r = solver.solve(cp);
+    expectMatchesReference(cp, used, r, instance);
+    const GeneralVector Cx = cp.C * r.x;
+    ASSERT_TRUE(((Cx - cp.lo).array() >= -1e-9).all() && ((cp.hi - Cx).array() >= -1e-9).all());
+  }
+}
+
+TEST(HqpSolver, UnsatisfiableGeneralRowsAreReported) {
+  ConstrainedProblem cp;
+  cp.problem.lower.setConstant(-1.0);
+  cp.problem.upper.setConstant(1.0);
+  cp.problem.clearLevels();
+  ASSERT_TRUE(cp.problem.addTask(0, Eigen::Matrix<double, kVars, kVars>::Identity(), Vector::Zero()));
+  cp.C.setZero(1, kVars);
+  cp.C(0, 0) = 1.0;
+  cp.lo.setConstant(1, 5.0);
+  cp.hi.setConstant(1, 6.0);
+  ConstrainedSolver solver;
+  const Result& r = solver.solve(cp);
+  EXPECT_EQ(r.status, Status::kInfeasibleConstraints);
+  EXPECT_DOUBLE_EQ(r.x(0), 1.0);  // as close to the row as the bounds allow
+  cp.lo(0) = 7.0;  // lo > hi
+  EXPECT_EQ(solver.solve(cp).status, Status::kInvalidBounds);
 }
 
 TEST(HqpSolver, WarmStartGivesTheColdAnswer) {
@@ -163,10 +217,17 @@ TEST(HqpSolver, SolvesWithoutAllocating) {
   Generator g(6);
   std::vector<Problem> problems;
   for (int i = 0; i < 100; ++i) problems.push_back(g.problem(g.integer(1, kVars)));
+  std::vector<ConstrainedProblem> constrained;
+  for (int i = 0; i < 100; ++i) constrained.push_back(withGeneralRows(g, problems[static_cast<std::size_t>(i)], kVars));
   Solver solver;
+  ConstrainedSolver constrained_solver;
   double checksum = 0.0;
   test::AllocationGuard guard;
-  for (int i = 0; i < 100000; ++i) checksum += solver.solve(problems[static_cast<std::size_t>(i % 100)]).x(0);
+  for (int i = 0; i < 100000; ++i) {
+    const auto k = static_cast<std::size_t>(i % 100);
+    checksum += solver.solve(problems[k]).x(0);
+    if (i % 10 == 0) checksum += constrained_solver.solve(constrained[k]).x(0);
+  }
   EXPECT_EQ(guard.count(), 0u);
   EXPECT_TRUE(std::isfinite(checksum));
 }
