@@ -14,5 +14,10 @@ add_library(teleloco_urdf model/urdf_loader.cpp)
 target_link_libraries(teleloco_urdf PUBLIC teleloco_model PRIVATE urdfdom::urdfdom_model teleloco_flags)
 
 # The hierarchical QP, its tasks and constraints (paper Sec. II-B to II-E).
-add_library(teleloco_hqp hqp/kinematic_box.cpp hqp/tasks.cpp hqp/solver.cpp hqp/general_rows.cpp)
+add_library(teleloco_hqp hqp/kinematic_box.cpp hqp/tasks.cpp hqp/solver.cpp hqp/general_rows.cpp hqp/stack.cpp)
 target_link_libraries(teleloco_hqp PUBLIC teleloco_model PRIVATE teleloco_flags)
+
+# Start-up loading of the stack's settings from YAML.
+find_package(yaml-cpp REQUIRED)
+add_library(teleloco_hqp_config hqp/stack_config.cpp)
+target_link_libraries(teleloco_hqp_config PUBLIC teleloco_hqp PRIVATE yaml-cpp teleloco_flags)

@@ -17,6 +17,7 @@
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
 #include "firmware/json_writer.h"
+#include "firmware/line_output.h"
 #include "firmware/number_list.h"
 
 namespace teleloco::cli {
@@ -85,14 +86,6 @@ std::optional<ModelPrinter> loadPrinter(const ModelArguments& args) {
   }
 }
 
-// The line is flushed at once so that a program driving --batch line by line gets each answer
-// before it sends the next line.
-bool writeLine(const std::string& line) {
-  std::cout << line << '\n' << std::flush;
-  if (!std::cout) std::cerr << kPrefix << "cannot write to standard output\n";
-  return static_cast<bool>(std::cout);
-}
-
 /// Parses the option's value into out; reports and returns false when it is malformed.
 bool parseJointVector(std::string_view name, std::string_view text, VecN& out) {
   std::vector<double> values;
@@ -118,7 +111,7 @@ int runSingle(const ModelArguments& args) {
 
   std::optional<ModelPrinter> printer = loadPrinter(args);
   if (!printer) return kExitModelError;
-  return writeLine(printer->evaluate(q, qd)) ? kExitOk : kExitBadInput;
+  return writeLine(kPrefix, printer->evaluate(q, qd)) ? kExitOk : kExitBadInput;
 }
 
 bool isSkipped(std::string_view line) {
@@ -146,17 +139,9 @@ int runBatch(const ModelArguments& args) {
     }
     const VecN q = Eigen::Map<const VecN>(values.data());
     const VecN qd = Eigen::Map<const VecN>(values.data() + kDof);
-    if (!writeLine(printer->evaluate(q, qd))) return kExitBadInput;
+    if (!writeLine(kPrefix, printer->evaluate(q, qd))) return kExitBadInput;
   }
-  if (std::cin.bad()) {
-    std::cerr << kPrefix << "cannot read standard input\n";
-    return kExitBadInput;
-  }
-  if (failed != 0) {
-    std::cerr << kPrefix << failed << " input line(s) were rejected\n";
-    return kExitBadInput;
-  }
-  return kExitOk;
+  return finishLines(kPrefix, failed);
 }
 
 }  // namespace

@@ -7,13 +7,15 @@
 #include <exception>
 #include <iostream>
 
+#include "firmware/hqp_command.h"
 #include "firmware/model_command.h"
 #include "firmware/subcommand.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"teleloco: reconfigurable tele-locomanipulation controller", "teleloco"};
   app.require_subcommand(1);
-  const std::array commands = {teleloco::cli::addModelCommand(app)};
+  const std::array commands = {teleloco::cli::addModelCommand(app),
+                               teleloco::cli::addHqpCommand(app)};
 
   CLI11_PARSE(app, argc, argv);
 

@@ -10,7 +10,7 @@ host_packages=(
   libeigen3-dev liburdfdom-dev libtinyxml2-dev libtinyxml-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev
   libode-dev libevdev-dev gnuplot-nox
-  liborocos-kdl-dev libkdl-parser-dev
+  liborocos-kdl-dev libkdl-parser-dev nlohmann-json3-dev
   g++-aarch64-linux-gnu qemu-user-static
 )
 arm64_packages=(

@@ -72,10 +72,18 @@ const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
     return result_;
   }
 
-  // Start from the previous answer (or zero), inside the bounds.
+  // Start from the previous answer (or zero), inside the bounds; the bounds the first level
+  // held last time are held again, at their new values (the box moves from tick to tick).
   Vector x = clip(have_warm_ ? result_.x : Vector::Zero(), p);
-  E_.resize(0, N);
   ActiveSet active{};
+  if (have_warm_) {
+    active = warm_[0];
+    for (int i = 0; i < N; ++i) {
+      const signed char s = active[static_cast<std::size_t>(i)];
+      if (s != 0) x(i) = s < 0 ? p.lower(i) : p.upper(i);
+    }
+  }
+  Z_.setIdentity(N, N);
   int iterations_left = settings_.max_iterations;
   Status status = Status::kOk;
   for (int k = 0; k < p.level_count; ++k) {
@@ -94,11 +102,11 @@ const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
         active[v] = 1;
       }
     }
-    if (E_.rows() < N && status == Status::kOk) {
+    if (Z_.cols() > 0 && status == Status::kOk) {
       if (!solveLevel(p, level, active, x, iterations_left)) status = Status::kIterationLimit;
     }
     warm_[level_index] = active;
-    appendEqualities(level);
+    narrowNullspace(level);
   }
   for (int k = 0; k < p.level_count; ++k) {
     const Level& level = p.levels[static_cast<std::size_t>(k)];
@@ -115,90 +123,88 @@ template <int N>
 bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet& active,
                                 Vector& x, int& iterations_left) {
   const Eigen::Index m = level.A.rows();
-  const Eigen::Index r = E_.rows();
+  const Eigen::Index dz = Z_.cols();
   const double mu = level.damping;
+  // Rank is judged against the level's own scale, so that a task lying almost inside the
+  // higher levels' row space does not turn rounding noise into a step.
+  const double a_scale = std::max(level.A.cwiseAbs().maxCoeff(), mu);
   const double scale = 1.0 + level.A.norm() * (level.A.norm() * x.norm() + level.b.norm());
 
-  std::array<int, N> free_index{};
-  Small<N> Et;         // E restricted to the free variables, transposed (f × r)
-  Small<N> Z;          // orthonormal basis of its nullspace (f × d)
-  Stack<N> M;          // [A_F Z; μ Z]
-  StackVector<N> rhs;  // [b − A x; −μ x_F]
-  Eigen::ColPivHouseholderQR<Small<N>> nullspace_qr(N, N);
-  nullspace_qr.setThreshold(settings_.rank_tolerance);
-  Eigen::ColPivHouseholderQR<Stack<N>> lsq(kMaxRows + N, N);
-  lsq.setThreshold(settings_.rank_tolerance);
+  std::array<int, N> held{};
+  Small<N> held_rows;  // Z's rows of the held variables, transposed (dz × h)
+  Basis Z;             // feasible directions: Z_ N_W, with N_W spanning null(held rows)
+  Stack<N> M;          // [A Z; μ Z]
+  StackVector<N> rhs;  // [b − A x; −μ x]
   SmallVector<N> y;
+  Eigen::ColPivHouseholderQR<Small<N>> held_qr(N, N);
+  held_qr.setThreshold(settings_.rank_tolerance);
+  Eigen::ColPivHouseholderQR<Stack<N>> lsq(kMaxRows + N, N);
 
+  // After an unblocked step the iterate is optimal on its working set: the next pass goes
+  // straight to the multipliers, reusing that working set's factorisation.
+  bool stationary = false;
   while (iterations_left > 0) {
     --iterations_left;
-    int f = 0;
+    int h = 0;
     for (int i = 0; i < N; ++i) {
-      if (active[static_cast<std::size_t>(i)] == 0) free_index[static_cast<std::size_t>(f++)] = i;
+      if (active[static_cast<std::size_t>(i)] != 0) held[static_cast<std::size_t>(h++)] = i;
     }
 
-    // Step: the best move of the free variables that keeps E x fixed.
     Vector step = Vector::Zero();
-    int rank = 0;
-    if (f > 0) {
-      Et.resize(f, r);
-      for (int j = 0; j < f; ++j) Et.row(j) = E_.col(free_index[static_cast<std::size_t>(j)]).transpose();
-      if (r > 0) {
-        nullspace_qr.compute(Et);
-        rank = static_cast<int>(nullspace_qr.rank());
-        Z = Small<N>(nullspace_qr.householderQ()).rightCols(f - rank);
+    if (!stationary) {
+      Eigen::Index d = dz;
+      if (h == 0) {
+        Z = Z_;
       } else {
-        Z.setIdentity(f, f);
-      }
-      const int d = f - rank;
-      if (d > 0) {
-        M.resize(m + (mu > 0.0 ? f : 0), d);
-        rhs.resize(M.rows());
-        // A_F Z, accumulated over the free columns of A.
-        M.topRows(m).setZero();
-        for (int j = 0; j < f; ++j) {
-          M.topRows(m).noalias() += level.A.col(free_index[static_cast<std::size_t>(j)]) * Z.row(j);
+        held_rows.resize(dz, h);
+        for (int j = 0; j < h; ++j) held_rows.col(j) = Z_.row(held[static_cast<std::size_t>(j)]).transpose();
+        held_qr.compute(held_rows);
+        d = dz - held_qr.rank();
+        if (d > 0) {
+          Z = Z_;
+          Z.applyOnTheRight(held_qr.householderQ());
+          Z = Basis(Z.rightCols(d));
         }
+      }
+      if (d > 0) {
+        const Eigen::Index damping_rows = mu > 0.0 ? N : 0;
+        M.resize(m + damping_rows, d);
+        rhs.resize(m + damping_rows);
+        M.topRows(m).noalias() = level.A * Z;
         rhs.head(m) = level.b - level.A * x;
         if (mu > 0.0) {
           // Rows μ x_i of the damped variables (the others get zero rows).
-          for (int j = 0; j < f; ++j) {
-            const int i = free_index[static_cast<std::size_t>(j)];
+          for (int i = 0; i < N; ++i) {
             const double weight = i < p.damped ? mu : 0.0;
-            M.row(m + j) = weight * Z.row(j);
-            rhs(m + j) = -weight * x(i);
+            M.row(m + i) = weight * Z.row(i);
+            rhs(m + i) = -weight * x(i);
           }
         }
         lsq.compute(M);
+        lsq.setThreshold(settings_.rank_tolerance * a_scale / std::max(lsq.maxPivot(), 1e-300));
         minimumNormSolve(lsq, rhs, y);
-        const SmallVector<N> step_free = Z * y;
-        for (int j = 0; j < f; ++j) step(free_index[static_cast<std::size_t>(j)]) = step_free(j);
+        step.noalias() = Z * y;
+        for (int j = 0; j < h; ++j) step(held[static_cast<std::size_t>(j)]) = 0.0;  // rounding
       }
     }
 
-    if (step.cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + x.cwiseAbs().maxCoeff())) {
-      // Stationary on the working set: release the bound whose multiplier has the wrong sign.
+    if (stationary || step.cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + x.cwiseAbs().maxCoeff())) {
+      stationary = false;
+      if (h == 0) return true;
+      // Multipliers of the held bounds: the gradient's part along the free directions of the
+      // higher levels must come from them alone, Zᵀ g = (Z_W)ᵀ λ_W.
       Vector gradient = level.A.transpose() * (level.A * x - level.b);
       if (mu > 0.0) gradient.head(p.damped) += mu * mu * x.head(p.damped);
-      Vector lambda = gradient;
-      if (r > 0 && f > 0 && rank > 0) {
-        SmallVector<N> gradient_free(f);
-        for (int j = 0; j < f; ++j) gradient_free(j) = gradient(free_index[static_cast<std::size_t>(j)]);
-        const SmallVector<N> eq_multipliers = nullspace_qr.solve(gradient_free);
-        lambda.noalias() -= E_.transpose() * eq_multipliers;
-      } else if (r > 0 && f == 0) {
-        // Everything is held: the equalities' multipliers from all variables at once.
-        const SmallVector<N> eq_multipliers = E_.transpose().colPivHouseholderQr().solve(gradient);
-        lambda.noalias() -= E_.transpose() * eq_multipliers;
-      }
+      const SmallVector<N> projected = Z_.transpose() * gradient;
+      const SmallVector<N> lambda = held_qr.solve(projected);
       int release = -1;
       double worst = 1e-10 * scale;
-      for (int i = 0; i < N; ++i) {
-        const signed char s = active[static_cast<std::size_t>(i)];
-        if (s == 0 || p.lower(i) == p.upper(i)) continue;
+      for (int j = 0; j < h; ++j) {
+        const int i = held[static_cast<std::size_t>(j)];
+        if (p.lower(i) == p.upper(i)) continue;
         // At a lower bound the objective must not fall when x_i rises (λ ≥ 0), at an upper
         // bound when it falls (λ ≤ 0).
-        const double wrong = s < 0 ? -lambda(i) : lambda(i);
+        const double wrong = active[static_cast<std::size_t>(i)] < 0 ? -lambda(j) : lambda(j);
         if (wrong > worst) {
           worst = wrong;
           release = i;
@@ -212,8 +218,8 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
     // Go as far along the step as the bounds allow.
     double alpha = 1.0;
     int blocking = -1;
-    for (int j = 0; j < f; ++j) {
-      const int i = free_index[static_cast<std::size_t>(j)];
+    for (int i = 0; i < N; ++i) {
+      if (active[static_cast<std::size_t>(i)] != 0) continue;
       if (step(i) > 0.0 && x(i) + step(i) > p.upper(i)) {
         const double t = (p.upper(i) - x(i)) / step(i);
         if (t < alpha) alpha = t, blocking = i;
@@ -223,6 +229,7 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
       }
     }
     x += std::max(alpha, 0.0) * step;
+    stationary = blocking < 0;
     if (blocking >= 0) {
       const auto b = static_cast<std::size_t>(blocking);
       active[b] = step(blocking) > 0.0 ? 1 : -1;
@@ -234,21 +241,22 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
 }
 
 template <int N>
-void BasicSolver<N>::appendEqualities(const Level& level) {
-  // Orthonormal rows spanning the row spaces of every level so far: later levels keep A x
-  // (and so the objective) of all of them.
-  const Eigen::Index r = E_.rows();
+void BasicSolver<N>::narrowNullspace(const Level& level) {
+  // Lower levels may only move along directions that leave this level's A x unchanged.
   const Eigen::Index m = level.A.rows();
-  if (m == 0 || r == N) return;
-  Span<N> span(N, r + m);
-  span.leftCols(r) = E_.transpose();
-  span.rightCols(m) = level.A.transpose();
-  Eigen::ColPivHouseholderQR<Span<N>> qr(span.rows(), span.cols());
-  qr.setThreshold(settings_.rank_tolerance);
-  qr.compute(span);
+  const Eigen::Index dz = Z_.cols();
+  if (m == 0 || dz == 0) return;
+  Span<N> AZt = (level.A * Z_).transpose();  // dz × m
+  Eigen::ColPivHouseholderQR<Span<N>> qr(AZt.rows(), AZt.cols());
+  qr.compute(AZt);
+  const double a_scale = level.A.cwiseAbs().maxCoeff();
+  qr.setThreshold(settings_.rank_tolerance * a_scale / std::max(qr.maxPivot(), 1e-300));
   const Eigen::Index rank = qr.rank();
-  const Small<N> Q = qr.householderQ();
-  E_ = Q.leftCols(rank).transpose();
+  if (rank == 0) return;
+  // Z Q without forming Q: its last dz − rank columns span what this level leaves free.
+  Basis ZQ = Z_;
+  ZQ.applyOnTheRight(qr.householderQ());
+  Z_ = ZQ.rightCols(dz - rank);
 }
 
 template class BasicSolver<kVars>;

@@ -5,8 +5,9 @@
 /// (A_j x = A_j x*_j, paper eq. 5) and satisfy lower ≤ x ≤ upper.
 ///
 /// Each level is a primal active-set method on the bounds, in the nullspace of the higher
-/// levels' equalities: the iterate is always feasible, the objective never rises, rank is decided
-/// with a tolerance (rank-revealing QR), and the iterations are capped for the whole solve. When
+/// levels (an orthonormal basis, narrowed level by level): the iterate is always feasible, the
+/// objective never rises, rank is decided with a tolerance relative to each level's own scale
+/// (rank-revealing QR), and the iterations are capped for the whole solve. When
 /// the cap is hit the best feasible point found so far is returned with kIterationLimit. The
 /// working set of each level is kept and seeds the next solve (warm start). No allocation, no
 /// exceptions.
@@ -66,17 +67,19 @@ class BasicSolver {
  private:
   /// Per variable: 0 free, −1 held at its lower bound, +1 held at its upper bound.
   using ActiveSet = std::array<signed char, N>;
-  using Equalities = Eigen::Matrix<double, Eigen::Dynamic, N, 0, N, N>;
+  using Basis = Eigen::Matrix<double, N, Eigen::Dynamic, 0, N, N>;
 
   bool solveLevel(const Problem& p, const Level& level, ActiveSet& active, Vector& x,
                   int& iterations_left);
-  void appendEqualities(const Level& level);
+  void narrowNullspace(const Level& level);
 
   Settings settings_;
   Result result_;
   std::array<ActiveSet, kLevelSlots> warm_{};  // the working sets the last solve ended with
   bool have_warm_ = false;
-  Equalities E_ = Equalities(0, N);  // orthonormal rows spanning the higher levels' A
+  // Orthonormal basis of the directions that keep every higher level at its optimum
+  // (the nullspace of their stacked A); all of R^N before the first level.
+  Basis Z_ = Basis(N, 0);
 };
 
 using Result = BasicResult<kVars>;

@@ -50,6 +50,12 @@ void manipulabilityTask(const Data& data, double dt, Eigen::Matrix<double, 1, kD
   b = data.m;
 }
 
+void dynamicManipulabilityTask(const Model& model, const Data& data, double dt,
+                               Eigen::Matrix<double, 1, kDof>& A, double& b) {
+  A = dt * dynamicManipulabilityGradient(model, data).transpose();
+  b = data.m_dyn;
+}
+
 void regularisationTask(const Model& model, MatN& A, VecN& b) {
   A = model.qd_max.cwiseSqrt().cwiseInverse().asDiagonal();
   b.setZero();

@@ -38,6 +38,10 @@ void jointRangeTask(const Model& model, const VecN& q, const VecN& q_bar, double
 void manipulabilityTask(const Data& data, double dt, Eigen::Matrix<double, 1, kDof>& A,
                         double& b);
 
+/// Dynamic manipulability (eq. 16) in the same form: A = Δt ∇m_dᵀ, b = m_d.
+void dynamicManipulabilityTask(const Model& model, const Data& data, double dt,
+                               Eigen::Matrix<double, 1, kDof>& A, double& b);
+
 /// Regularisation (eq. 10), weighted per joint by 1/sqrt(q̇max_i) so that ‖A q̇‖² is the joint
 /// velocity index Ψ of eq. 9: A = diag(1/sqrt(q̇max)), b = 0.
 void regularisationTask(const Model& model, MatN& A, VecN& b);

@@ -104,10 +104,15 @@ void factorizeInertia(Data& data) {
 }
 
 void computeCoriolisMatrix(const Model& model, Data& data) {
+  coriolisMatrix(model, data, data.omega, data.v_joint, data.C);
+}
+
+void coriolisMatrix(const Model& model, const Data& data, const std::array<Vec3, kDof>& omega,
+                    const std::array<Vec3, kDof>& v_joint, MatN& C) {
   // C = Σ_i m_i J_vᵀ J̇_v + J_ωᵀ (I_i J̇_ω + [ω_i×] I_i J_ω) over the bodies' CoM Jacobians.
-  data.C.setZero();
+  C.setZero();
   std::array<Vec3, kDof> z_dot;
-  for (std::size_t j = 0; j < kDof; ++j) z_dot[j] = data.omega[j].cross(data.z[j]);
+  for (std::size_t j = 0; j < kDof; ++j) z_dot[j] = omega[j].cross(data.z[j]);
 
   std::array<Vec3, kDof> jv;      // CoM Jacobian columns (linear) of body i
   std::array<Vec3, kDof> jv_dot;  // their time derivatives
@@ -115,21 +120,21 @@ void computeCoriolisMatrix(const Model& model, Data& data) {
   for (int i = 0; i < kDof; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const Vec3& c = data.com[k];
-    const Vec3 v_com = data.v_joint[k] + data.omega[k].cross(c - data.oMi[k].p);
+    const Vec3 v_com = v_joint[k] + omega[k].cross(c - data.oMi[k].p);
     const Mat3& I = data.inertia[k];
     const double m = model.body[k].mass;
     for (int b = 0; b <= i; ++b) {
       const auto l = static_cast<std::size_t>(b);
       const Vec3 lever = c - data.oMi[l].p;
       jv[l] = data.z[l].cross(lever);
-      jv_dot[l] = z_dot[l].cross(lever) + data.z[l].cross(v_com - data.v_joint[l]);
-      rot[l] = I * z_dot[l] + data.omega[k].cross(I * data.z[l]);
+      jv_dot[l] = z_dot[l].cross(lever) + data.z[l].cross(v_com - v_joint[l]);
+      rot[l] = I * z_dot[l] + omega[k].cross(I * data.z[l]);
     }
     for (int a = 0; a <= i; ++a) {
       const auto la = static_cast<std::size_t>(a);
       for (int b = 0; b <= i; ++b) {
         const auto lb = static_cast<std::size_t>(b);
-        data.C(a, b) += m * jv[la].dot(jv_dot[lb]) + data.z[la].dot(rot[lb]);
+        C(a, b) += m * jv[la].dot(jv_dot[lb]) + data.z[la].dot(rot[lb]);
       }
     }
   }

@@ -31,4 +31,10 @@ void factorizeInertia(Data& data);
 /// skew-symmetric, with C q̇ equal to data.c. Requires computeVelocities.
 void computeCoriolisMatrix(const Model& model, Data& data);
 
+/// The same factorisation for body angular velocities `omega` and joint-origin velocities
+/// `v_joint` given by the caller (as computeVelocities would make them for some q̇), into C.
+/// Requires forwardKinematics. With q̇ = e_k it gives ∂H/∂q_k = C + Cᵀ (Ḣ = C + Cᵀ).
+void coriolisMatrix(const Model& model, const Data& data, const std::array<Vec3, kDof>& omega,
+                    const std::array<Vec3, kDof>& v_joint, MatN& C);
+
 }  // namespace teleloco

@@ -13,9 +13,19 @@ namespace teleloco {
 /// numerically singular both are zero. Requires computeJacobian.
 void computeManipulability(Data& data);
 
+/// ⟨W, ∂J/∂q_k⟩ for every k, from the closed form of ∂J/∂q_k in O(n). Requires computeJacobian.
+VecN jacobianDerivativeContraction(const Data& data, const Jacobian& W);
+
 /// Dynamic manipulability m_d = sqrt(det(J (H Hᵀ)⁻¹ Jᵀ)) (eq. 16) into data.m_dyn.
 /// Requires factorizeInertia.
 void computeDynamicManipulability(Data& data);
+
+/// ∂m_d/∂q, analytic: with B = J H⁻¹ and W = (B Bᵀ)⁻¹ B,
+/// ∂m_d/∂q_k = m_d (⟨W H⁻¹, ∂J/∂q_k⟩ − ⟨Bᵀ W H⁻¹, ∂H/∂q_k⟩), and ∂H/∂q_k = C_k + C_kᵀ with C_k
+/// the Coriolis matrix at q̇ = e_k. About seven Coriolis matrices' work: for the optional
+/// dynamic-manipulability task, not the default per-tick update. Requires
+/// computeDynamicManipulability (and so factorizeInertia).
+VecN dynamicManipulabilityGradient(const Model& model, const Data& data);
 
 /// Joint velocity index Ψ = Σ q̇_i² / q̇max_i (eq. 9) [rad/s].
 double jointVelocityIndex(const Model& model, const VecN& qd);

@@ -9,3 +9,7 @@ if(NOT CMAKE_CROSSCOMPILING)
                         benchmark::benchmark teleloco_flags)
   target_compile_definitions(bench_model PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+add_executable(bench_hqp bench_hqp.cpp)
+target_link_libraries(bench_hqp PRIVATE teleloco_hqp teleloco_urdf benchmark::benchmark teleloco_flags)
+target_compile_definitions(bench_hqp PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

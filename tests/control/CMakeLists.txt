@@ -4,7 +4,8 @@ teleloco_add_test(test_model
 
 teleloco_add_test(test_hqp
   SOURCES hqp/test_kinematic_box.cpp hqp/test_tasks.cpp hqp/test_solver.cpp hqp/hqp_reference.cpp
-  LIBS teleloco_hqp teleloco_urdf)
+          hqp/test_stack.cpp
+  LIBS teleloco_hqp teleloco_hqp_config teleloco_urdf)
 
 # KDL (test-only, host only) is the independent reference for kinematics and dynamics.
 if(NOT CMAKE_CROSSCOMPILING)

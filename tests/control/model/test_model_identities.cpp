@@ -156,6 +156,22 @@ TEST_F(ModelIdentities, DynamicManipulabilityIsEquation16) {
   }
 }
 
+TEST_F(ModelIdentities, DynamicManipulabilityGradientMatchesFiniteDifferences) {
+  constexpr double h = 1e-5;
+  for (int s = 0; s < kSamples; ++s) {
+    const VecN q = random_.q();
+    const VecN analytic = dynamicManipulabilityGradient(model(), at(q, VecN::Zero()));
+    VecN fd;
+    for (int k = 0; k < kDof; ++k) {
+      fd(k) = (at(q + h * VecN::Unit(k), VecN::Zero()).m_dyn -
+               at(q - h * VecN::Unit(k), VecN::Zero()).m_dyn) / (2 * h);
+    }
+    // m_d spans orders of magnitude (1e-1 to 1e3 here), so rounding in the differences is
+    // larger than for m; the error was checked to fall as h² down to h = 1e-4.
+    EXPECT_LT((analytic - fd).norm(), 1e-5 * std::max(fd.norm(), 1e-6)) << q.transpose();
+  }
+}
+
 TEST_F(ModelIdentities, OperationalSpaceIsDynamicallyConsistent) {
   for (int s = 0; s < kSamples; ++s) {
     const VecN q = random_.q();

@@ -1,0 +1,101 @@
+#pragma once
+/// @file stack.h
+/// The follower arm's stack of tasks (paper Sec. II-E), built each tick from the model and
+/// solved by the HQP: by default level 1 CLIK (eq. 7); level 2 joint range availability (eq. 8)
+/// and manipulability (eq. 15) weighted together; level 3 regularisation (eq. 10); the combined
+/// kinematic box (eq. 17) at every level. Levels, tasks, weights and gains come from
+/// StackSettings (loaded from YAML at start-up, see stack_config.h).
+
+#include <array>
+#include <string>
+
+#include "control/hqp/kinematic_box.h"
+#include "control/hqp/problem.h"
+#include "control/hqp/solver.h"
+#include "control/model/data.h"
+#include "control/model/model.h"
+
+namespace teleloco {
+
+enum class TaskKind : unsigned char {
+  kClikPose,         ///< eq. 7, 6 rows
+  kClikPosition,     ///< eq. 7, translation only, 3 rows
+  kClikOrientation,  ///< eq. 7, rotation only, 3 rows
+  kJointRange,       ///< eq. 8 towards mid-range, 7 rows
+  kPosture,          ///< eq. 8 towards a target posture, 7 rows
+  kManipulability,   ///< eq. 15, 1 row
+  kRegularisation,   ///< eqs. 9–10, 7 rows
+  kDynamicManipulability,  ///< eq. 16 in the form of eq. 15, 1 row
+};
+inline constexpr int kTaskKinds = 8;
+
+const char* toString(TaskKind kind);
+
+inline constexpr int kMaxTasksPerLevel = 4;
+
+struct TaskSettings {
+  TaskKind kind = TaskKind::kRegularisation;
+  double weight = 1.0;            ///< soft priority inside the level, > 0
+  double gain = 1.0;              ///< CLIK K_p or joint-range gain [1/s], > 0
+  VecN posture = VecN::Zero();    ///< target of kPosture [rad]
+};
+
+struct LevelSettings {
+  std::array<TaskSettings, kMaxTasksPerLevel> tasks{};
+  int task_count = 0;
+  double damping = 0.0;           ///< per-level damping of the HQP (≥ 0)
+};
+
+struct StackSettings {
+  std::array<LevelSettings, hqp::kMaxLevels> levels{};
+  int level_count = 0;
+  double dt = 1e-3;               ///< control period [s]
+  VecN qdd_max = VecN::Constant(10.0);  ///< acceleration limits of eq. 17 [rad/s²]
+  hqp::Settings solver{};
+
+  /// The paper's stack with sensible Panda gains.
+  static StackSettings paperDefaults();
+};
+
+/// Empty if the settings are usable, else what is wrong (names the level and task).
+std::string validate(const StackSettings& settings, const Model& model);
+
+/// The pose the CLIK tasks track this tick, with its feed-forward twist (root frame).
+struct TipReference {
+  Pose pose;
+  Vec6 twist = Vec6::Zero();  ///< (v, ω) [m/s, rad/s]
+};
+
+class TaskStack {
+ public:
+  /// settings must pass validate(); the model must outlive the stack.
+  TaskStack(const Model& model, const StackSettings& settings);
+
+  /// Builds the stack from data (updateModel at the measured q) and solves it. qd_previous is
+  /// the last command q̇*(t − Δt) for the acceleration bound. Returns the solver's result:
+  /// result.x is q̇* [rad/s]. Allocation-free.
+  const hqp::Result& update(const Data& data, const TipReference& reference,
+                            const VecN& qd_previous);
+
+  /// Switches every task of a kind on or off at run time (e.g. manipulability for the paper's
+  /// comparison); a level left without tasks is skipped.
+  void setEnabled(TaskKind kind, bool enabled);
+
+  const hqp::Problem& problem() const { return problem_; }
+  const VelocityBox& box() const { return box_; }
+  void resetWarmStart() { solver_.reset(); }
+
+ private:
+  bool addTask(int level, const TaskSettings& task, const Data& data,
+               const TipReference& reference);
+
+  const Model& model_;
+  StackSettings settings_;
+  KinematicLimits limits_;
+  std::array<bool, kTaskKinds> enabled_{};
+  hqp::Problem problem_;
+  hqp::Solver solver_;
+  VelocityBox box_;
+};
+
+}  // namespace teleloco

@@ -1,0 +1,154 @@
+#include "control/hqp/stack_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace teleloco {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ConfigError(source_ + ": " + key + ": " + what);
+  }
+
+  /// Rejects keys other than `allowed` (catches typos that would silently keep a default).
+  void onlyKeys(const YAML::Node& node, const std::string& key, std::set<std::string> allowed) const {
+    if (!node.IsMap()) fail(key, "expected a mapping");
+    for (const auto& item : node) {
+      const std::string name = item.first.as<std::string>();
+      if (allowed.count(name) == 0) fail(key.empty() ? name : key + "." + name, "unknown key");
+    }
+  }
+
+  const YAML::Node required(const YAML::Node& node, const std::string& name, const std::string& key) const {
+    const YAML::Node child = node[name];
+    if (!child) fail(key, "missing");
+    return child;
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(key, "expected a number");
+    try {
+      return node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "'" + node.Scalar() + "' is not a number");
+    }
+  }
+
+  int integer(const YAML::Node& node, const std::string& key) const {
+    const double v = number(node, key);
+    if (v != static_cast<double>(static_cast<int>(v))) fail(key, "expected an integer");
+    return static_cast<int>(v);
+  }
+
+  VecN joints(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != kDof) {
+      fail(key, "expected a list of " + std::to_string(kDof) + " numbers");
+    }
+    VecN v;
+    for (int i = 0; i < kDof; ++i) {
+      v(i) = number(node[static_cast<std::size_t>(i)], key + "[" + std::to_string(i) + "]");
+    }
+    return v;
+  }
+
+ private:
+  std::string source_;
+};
+
+TaskKind taskKind(const Reader& r, const YAML::Node& node, const std::string& key) {
+  const std::string name = node.IsScalar() ? node.Scalar() : "";
+  for (TaskKind k : {TaskKind::kClikPose, TaskKind::kClikPosition, TaskKind::kClikOrientation,
+                     TaskKind::kJointRange, TaskKind::kPosture, TaskKind::kManipulability,
+                     TaskKind::kRegularisation, TaskKind::kDynamicManipulability}) {
+    if (name == toString(k)) return k;
+  }
+  r.fail(key, "unknown task '" + name +
+                  "' (clik_pose, clik_position, clik_orientation, joint_range, posture, "
+                  "manipulability, dynamic_manipulability, regularisation)");
+}
+
+bool needsGain(TaskKind k) {
+  return k != TaskKind::kManipulability && k != TaskKind::kDynamicManipulability &&
+         k != TaskKind::kRegularisation;
+}
+
+}  // namespace
+
+StackSettings parseStackSettings(const std::string& yaml, const std::string& source,
+                                 const Model& model) {
+  const Reader r(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source + ": not valid YAML: " + e.what());
+  }
+  r.onlyKeys(root, "", {"dt", "qdd_max", "solver", "levels"});
+  StackSettings s;
+  s.dt = r.number(r.required(root, "dt", "dt"), "dt");
+  s.qdd_max = r.joints(r.required(root, "qdd_max", "qdd_max"), "qdd_max");
+  if (const YAML::Node solver = root["solver"]) {
+    r.onlyKeys(solver, "solver", {"max_iterations", "rank_tolerance"});
+    if (solver["max_iterations"]) {
+      s.solver.max_iterations = r.integer(solver["max_iterations"], "solver.max_iterations");
+    }
+    if (solver["rank_tolerance"]) {
+      s.solver.rank_tolerance = r.number(solver["rank_tolerance"], "solver.rank_tolerance");
+    }
+  }
+  const YAML::Node levels = r.required(root, "levels", "levels");
+  if (!levels.IsSequence() || levels.size() < 1 || levels.size() > hqp::kMaxLevels) {
+    r.fail("levels", "expected a list of 1 to " + std::to_string(hqp::kMaxLevels) + " levels");
+  }
+  s.level_count = static_cast<int>(levels.size());
+  for (std::size_t k = 0; k < levels.size(); ++k) {
+    const std::string lkey = "levels[" + std::to_string(k) + "]";
+    const YAML::Node level = levels[k];
+    r.onlyKeys(level, lkey, {"damping", "tasks"});
+    LevelSettings& ls = s.levels[k];
+    if (level["damping"]) ls.damping = r.number(level["damping"], lkey + ".damping");
+    const YAML::Node tasks = r.required(level, "tasks", lkey + ".tasks");
+    if (!tasks.IsSequence() || tasks.size() < 1 || tasks.size() > kMaxTasksPerLevel) {
+      r.fail(lkey + ".tasks", "expected a list of 1 to " + std::to_string(kMaxTasksPerLevel) + " tasks");
+    }
+    ls.task_count = static_cast<int>(tasks.size());
+    for (std::size_t t = 0; t < tasks.size(); ++t) {
+      const std::string tkey = lkey + ".tasks[" + std::to_string(t) + "]";
+      const YAML::Node task = tasks[t];
+      r.onlyKeys(task, tkey, {"task", "weight", "gain", "posture"});
+      TaskSettings& ts = ls.tasks[t];
+      ts.kind = taskKind(r, r.required(task, "task", tkey + ".task"), tkey + ".task");
+      ts.weight = r.number(r.required(task, "weight", tkey + ".weight"), tkey + ".weight");
+      if (needsGain(ts.kind)) {
+        ts.gain = r.number(r.required(task, "gain", tkey + ".gain"), tkey + ".gain");
+      } else if (task["gain"]) {
+        r.fail(tkey + ".gain", std::string("a ") + toString(ts.kind) + " task has no gain");
+      }
+      if (ts.kind == TaskKind::kPosture) {
+        ts.posture = r.joints(r.required(task, "posture", tkey + ".posture"), tkey + ".posture");
+      } else if (task["posture"]) {
+        r.fail(tkey + ".posture", "only a posture task has a posture");
+      }
+    }
+  }
+  const std::string problem = validate(s, model);
+  if (!problem.empty()) throw ConfigError(source + ": " + problem);
+  return s;
+}
+
+StackSettings loadStackSettings(const std::string& path, const Model& model) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open the configuration file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parseStackSettings(text.str(), path, model);
+}
+
+}  // namespace teleloco
