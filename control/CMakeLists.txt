@@ -17,7 +17,22 @@ target_link_libraries(teleloco_urdf PUBLIC teleloco_model PRIVATE urdfdom::urdfd
 add_library(teleloco_hqp hqp/kinematic_box.cpp hqp/tasks.cpp hqp/solver.cpp hqp/general_rows.cpp hqp/stack.cpp)
 target_link_libraries(teleloco_hqp PUBLIC teleloco_model PRIVATE teleloco_flags)
 
-# Start-up loading of the stack's settings from YAML.
-find_package(yaml-cpp REQUIRED)
-add_library(teleloco_hqp_config hqp/stack_config.cpp)
-target_link_libraries(teleloco_hqp_config PUBLIC teleloco_hqp PRIVATE yaml-cpp teleloco_flags)
+# Start-up loading of the stack's settings from YAML. Debian's yaml-cpp development package
+# cannot be installed for two architectures at once, so the cross build goes without it.
+if(CMAKE_CROSSCOMPILING)
+  find_package(yaml-cpp QUIET)
+else()
+  find_package(yaml-cpp REQUIRED)
+endif()
+if(yaml-cpp_FOUND)
+  add_library(teleloco_hqp_config hqp/stack_config.cpp)
+  target_link_libraries(teleloco_hqp_config PUBLIC teleloco_hqp PRIVATE yaml-cpp teleloco_flags)
+endif()
+
+# The operator interfaces (paper Sec. II-A).
+add_library(teleloco_interfaces interfaces/motion_axis_processor.cpp interfaces/mouse_mapping.cpp)
+target_link_libraries(teleloco_interfaces PUBLIC teleloco_model PRIVATE teleloco_flags)
+
+# The follower's base and arm controllers.
+add_library(teleloco_follower base/mecanum.cpp follower/joint_impedance.cpp)
+target_link_libraries(teleloco_follower PUBLIC teleloco_model PRIVATE teleloco_flags)

@@ -13,8 +13,10 @@ host_packages=(
   liborocos-kdl-dev libkdl-parser-dev nlohmann-json3-dev
   g++-aarch64-linux-gnu qemu-user-static
 )
+# Only packages that Debian marks Multi-Arch: same can sit beside their amd64 twins
+# (libyaml-cpp-dev cannot: the cross build goes without the YAML loader).
 arm64_packages=(
-  liburdfdom-dev:arm64 libgtest-dev:arm64 libyaml-cpp-dev:arm64
+  liburdfdom-dev:arm64 libgtest-dev:arm64
 )
 
 if [ "$(id -u)" -ne 0 ]; then
@@ -30,11 +32,13 @@ fi
 missing=()
 for p in "${host_packages[@]}" "${arm64_packages[@]}"; do
   name=${p%%:*}
-  arch=$(dpkg --print-architecture)
-  [[ $p == *:arm64 ]] && arch=arm64
-  # Architecture-independent packages (Eigen, CLI11) answer only to their plain name.
-  status=$(dpkg-query -W -f='${Status}' "${name}:${arch}" 2>/dev/null ||
-           dpkg-query -W -f='${Status}' "${name}" 2>/dev/null || true)
+  if [[ $p == *:arm64 ]]; then
+    status=$(dpkg-query -W -f='${Status}' "${name}:arm64" 2>/dev/null || true)
+  else
+    # Architecture-independent packages (Eigen, CLI11) answer only to their plain name.
+    status=$(dpkg-query -W -f='${Status}' "${name}:$(dpkg --print-architecture)" 2>/dev/null ||
+             dpkg-query -W -f='${Status}' "${name}" 2>/dev/null || true)
+  fi
   [[ $status == "install ok installed" ]] || missing+=("$p")
 done
 

@@ -106,7 +106,7 @@ const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
       if (!solveLevel(p, level, active, x, iterations_left)) status = Status::kIterationLimit;
     }
     warm_[level_index] = active;
-    narrowNullspace(level);
+    if (k + 1 < p.level_count) narrowNullspace(level);  // only lower levels need it
   }
   for (int k = 0; k < p.level_count; ++k) {
     const Level& level = p.levels[static_cast<std::size_t>(k)];

@@ -5,7 +5,12 @@ teleloco_add_test(test_model
 teleloco_add_test(test_hqp
   SOURCES hqp/test_kinematic_box.cpp hqp/test_tasks.cpp hqp/test_solver.cpp hqp/hqp_reference.cpp
           hqp/test_stack.cpp
-  LIBS teleloco_hqp teleloco_hqp_config teleloco_urdf)
+  LIBS teleloco_hqp teleloco_urdf)
+if(TARGET teleloco_hqp_config)
+  teleloco_add_test(test_hqp_config
+    SOURCES hqp/test_stack_config.cpp
+    LIBS teleloco_hqp_config teleloco_urdf)
+endif()
 
 # KDL (test-only, host only) is the independent reference for kinematics and dynamics.
 if(NOT CMAKE_CROSSCOMPILING)
@@ -13,3 +18,11 @@ if(NOT CMAKE_CROSSCOMPILING)
     SOURCES model/test_model_vs_kdl.cpp
     LIBS teleloco_urdf teleloco_kdl_reference)
 endif()
+
+teleloco_add_test(test_interfaces
+  SOURCES interfaces/test_mouse_interface.cpp
+  LIBS teleloco_interfaces)
+
+teleloco_add_test(test_follower
+  SOURCES follower/test_follower.cpp
+  LIBS teleloco_follower teleloco_urdf)
