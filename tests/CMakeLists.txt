@@ -1,5 +1,7 @@
 # Test support: the allocation counter and seeded random states.
-add_library(teleloco_test_support STATIC support/alloc_guard.cpp)
+# An object library, so that every test links the counter (and the --wrap targets it defines)
+# even when it never uses the guard itself.
+add_library(teleloco_test_support OBJECT support/alloc_guard.cpp)
 target_include_directories(teleloco_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_test_support PUBLIC teleloco_model GTest::gtest GTest::gtest_main
                       PRIVATE teleloco_flags)

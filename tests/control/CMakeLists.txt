@@ -20,9 +20,14 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 
 teleloco_add_test(test_interfaces
-  SOURCES interfaces/test_mouse_interface.cpp
-  LIBS teleloco_interfaces)
+  SOURCES interfaces/test_mouse_interface.cpp interfaces/test_leader_arm.cpp
+          interfaces/test_mode_switching.cpp
+  LIBS teleloco_interfaces teleloco_follower teleloco_urdf)
 
 teleloco_add_test(test_follower
   SOURCES follower/test_follower.cpp
   LIBS teleloco_follower teleloco_urdf)
+
+teleloco_add_test(test_metrics
+  SOURCES metrics/test_metrics.cpp
+  LIBS teleloco_metrics)
