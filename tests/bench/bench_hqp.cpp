@@ -11,16 +11,11 @@
 #include "control/hqp/stack.h"
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
+#include "tests/support/panda.h"
 #include "tests/bench/latency_stats.h"
 
 namespace teleloco {
 namespace {
-
-const Model& panda() {
-  static const Model model =
-      loadUrdfModel(std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf");
-  return model;
-}
 
 struct Tick {
   std::unique_ptr<Data> data;
@@ -32,11 +27,11 @@ struct Tick {
 /// that moves at `velocity` [m/s] from an `offset` [m].
 std::vector<Tick> record(const VecN& q0, const Vec3& offset, const Vec3& velocity, int ticks) {
   const StackSettings settings = StackSettings::paperDefaults();
-  TaskStack stack(panda(), settings);
+  TaskStack stack(test::pandaModel(), settings);
   Data data;
   VecN q = q0;
   VecN qd = VecN::Zero();
-  updateModel(panda(), data, q, qd);
+  updateModel(test::pandaModel(), data, q, qd);
   TipReference ref;
   ref.pose = data.oMtip;
   ref.pose.p += offset;
@@ -44,7 +39,7 @@ std::vector<Tick> record(const VecN& q0, const Vec3& offset, const Vec3& velocit
   std::vector<Tick> out;
   for (int i = 0; i < ticks; ++i) {
     ref.pose.p += 1e-3 * velocity;
-    updateModel(panda(), data, q, qd);
+    updateModel(test::pandaModel(), data, q, qd);
     out.push_back({std::make_unique<Data>(data), ref, qd});
     qd = stack.update(data, ref, qd).x;
     q += 1e-3 * qd;
@@ -73,7 +68,7 @@ const char* const kNames[] = {"HQP tick: nominal", "HQP tick: bounds active",
 void BM_HqpTick(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   const std::vector<Tick>& ticks = scenario(which);
-  auto stack = std::make_unique<TaskStack>(panda(), StackSettings::paperDefaults());
+  auto stack = std::make_unique<TaskStack>(test::pandaModel(), StackSettings::paperDefaults());
   std::size_t i = 0;
   int worst_iterations = 0;
   bench::timeEachCall(state, kNames[which], [&] {

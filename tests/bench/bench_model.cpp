@@ -7,6 +7,7 @@
 
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
+#include "tests/support/panda.h"
 #include "tests/bench/latency_stats.h"
 #include "tests/support/kdl_reference.h"
 #include "tests/support/random_states.h"
@@ -14,7 +15,6 @@
 namespace teleloco {
 namespace {
 
-const std::string kPanda = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
 constexpr int kStates = 1024;
 
 struct States {
@@ -34,13 +34,8 @@ const States& states(const Model& model) {
   return s;
 }
 
-const Model& panda() {
-  static const Model model = loadUrdfModel(kPanda);
-  return model;
-}
-
 void BM_TelelocoFullUpdate(benchmark::State& state) {
-  const Model& model = panda();
+  const Model& model = test::pandaModel();
   const States& s = states(model);
   auto data = std::make_unique<Data>();
   std::size_t i = 0;
@@ -57,7 +52,7 @@ BENCHMARK(BM_TelelocoFullUpdate)->MinTime(1.0);
 /// Eigen for H⁻¹, Λ, N, m and ∇m (∂J/∂q_k from KDL's Jacobian columns in closed form, the
 /// cheapest route KDL offers).
 struct KdlFullUpdate {
-  test::KdlReference kdl{kPanda, "panda_link0", "panda_link8", Vec3(0, 0, -9.81)};
+  test::KdlReference kdl{test::pandaUrdfPath(), "panda_link0", "panda_link8", Vec3(0, 0, -9.81)};
   test::KdlResult r;
   MatN Hinv;
   Mat6 Lambda;
@@ -93,7 +88,7 @@ struct KdlFullUpdate {
 };
 
 void BM_KdlFullUpdate(benchmark::State& state) {
-  const States& s = states(panda());
+  const States& s = states(test::pandaModel());
   auto kdl = std::make_unique<KdlFullUpdate>();
   std::size_t i = 0;
   bench::timeEachCall(state, "KDL full update", [&] {

@@ -4,18 +4,13 @@
 #include "control/hqp/stack.h"
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
+#include "tests/support/panda.h"
 #include "tests/support/alloc_guard.h"
 #include "tests/support/random_states.h"
 
 namespace teleloco {
 namespace {
 
-const std::string kSource = TELELOCO_SOURCE_DIR;
-
-const Model& panda() {
-  static const Model model = loadUrdfModel(kSource + "/models/panda/panda.urdf");
-  return model;
-}
 
 /// A kinematic closed loop: the arm follows q̇* exactly.
 struct Loop {
@@ -23,10 +18,10 @@ struct Loop {
   VecN q;
   VecN qd = VecN::Zero();
   TaskStack stack;
-  Loop(const VecN& q0, const StackSettings& s) : q(q0), stack(panda(), s) {}
+  Loop(const VecN& q0, const StackSettings& s) : q(q0), stack(test::pandaModel(), s) {}
 
   const hqp::Result& step(const TipReference& ref) {
-    updateModel(panda(), data, q, qd);
+    updateModel(test::pandaModel(), data, q, qd);
     const hqp::Result& r = stack.update(data, ref, qd);
     qd = r.x;
     q += qd * 1e-3;
@@ -38,7 +33,7 @@ const VecN kReady = (VecN() << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finished()
 
 TEST(TaskStack, TracksAReachablePoseWithinTheBox) {
   Loop loop(kReady, StackSettings::paperDefaults());
-  updateModel(panda(), loop.data, kReady, VecN::Zero());
+  updateModel(test::pandaModel(), loop.data, kReady, VecN::Zero());
   TipReference ref;
   ref.pose = loop.data.oMtip;
   ref.pose.p += Vec3(0.10, -0.08, -0.05);
@@ -48,9 +43,9 @@ TEST(TaskStack, TracksAReachablePoseWithinTheBox) {
     const VelocityBox& box = loop.stack.box();
     ASSERT_TRUE(((r.x - box.lower).array() >= 0).all() && ((box.upper - r.x).array() >= 0).all());
   }
-  updateModel(panda(), loop.data, loop.q, VecN::Zero());
+  updateModel(test::pandaModel(), loop.data, loop.q, VecN::Zero());
   EXPECT_LT((loop.data.oMtip.p - ref.pose.p).norm(), 1e-4);
-  EXPECT_TRUE(((loop.q - panda().q_min).array() >= 0).all() && ((panda().q_max - loop.q).array() >= 0).all());
+  EXPECT_TRUE(((loop.q - test::pandaModel().q_min).array() >= 0).all() && ((test::pandaModel().q_max - loop.q).array() >= 0).all());
 }
 
 /// A seeded random walk of CLIK targets around the ready pose; returns the mean m(q).
@@ -58,7 +53,7 @@ double meanManipulabilityOfRandomWalk(bool manipulability, unsigned seed) {
   StackSettings s = StackSettings::paperDefaults();
   Loop loop(kReady, s);
   loop.stack.setEnabled(TaskKind::kManipulability, manipulability);
-  updateModel(panda(), loop.data, kReady, VecN::Zero());
+  updateModel(test::pandaModel(), loop.data, kReady, VecN::Zero());
   TipReference ref;
   ref.pose = loop.data.oMtip;
   std::mt19937_64 rng(seed);
@@ -97,7 +92,7 @@ TEST(TaskStack, NearSingularTargetsGiveNoVelocitySpikes) {
   // Pull the tip straight up past the reach of the arm: it stretches into the q4 ≈ 0
   // singularity, with the target moving on along a line.
   Loop loop(kReady, StackSettings::paperDefaults());
-  updateModel(panda(), loop.data, kReady, VecN::Zero());
+  updateModel(test::pandaModel(), loop.data, kReady, VecN::Zero());
   TipReference ref;
   ref.pose = loop.data.oMtip;
   const StackSettings s = StackSettings::paperDefaults();
@@ -110,19 +105,19 @@ TEST(TaskStack, NearSingularTargetsGiveNoVelocitySpikes) {
     ASSERT_NE(r.status, hqp::Status::kInvalidProblem);
     ASSERT_TRUE(r.x.allFinite());
     for (int j = 0; j < kDof; ++j) {
-      ASSERT_LE(std::abs(r.x(j)), panda().qd_max(j) * (1 + 1e-12));
+      ASSERT_LE(std::abs(r.x(j)), test::pandaModel().qd_max(j) * (1 + 1e-12));
       ASSERT_LE(std::abs(r.x(j) - previous(j)), s.qdd_max(j) * s.dt * (1 + 1e-9)) << "step " << i;
     }
     previous = r.x;
     min_m = std::min(min_m, loop.data.m);
   }
   EXPECT_LT(min_m, 0.03);  // it did get near the singularity
-  EXPECT_TRUE(((loop.q - panda().q_min).array() >= 0).all() && ((panda().q_max - loop.q).array() >= 0).all());
+  EXPECT_TRUE(((loop.q - test::pandaModel().q_min).array() >= 0).all() && ((test::pandaModel().q_max - loop.q).array() >= 0).all());
 }
 
 TEST(TaskStack, UpdatesWithoutAllocating) {
   Loop loop(kReady, StackSettings::paperDefaults());
-  updateModel(panda(), loop.data, kReady, VecN::Zero());
+  updateModel(test::pandaModel(), loop.data, kReady, VecN::Zero());
   TipReference ref;
   ref.pose = loop.data.oMtip;
   double checksum = 0.0;
@@ -146,10 +141,10 @@ TEST(TaskStack, TheDynamicManipulabilityVariantRaisesDynamicManipulability) {
   auto run = [](bool on) {
     StackSettings s = StackSettings::paperDefaults();
     s.levels[1].tasks[1] = {TaskKind::kDynamicManipulability, 1e3, 1.0, VecN::Zero()};
-    EXPECT_EQ(validate(s, panda()), "");
+    EXPECT_EQ(validate(s, test::pandaModel()), "");
     Loop loop(kReady, s);
     loop.stack.setEnabled(TaskKind::kDynamicManipulability, on);
-    updateModel(panda(), loop.data, kReady, VecN::Zero());
+    updateModel(test::pandaModel(), loop.data, kReady, VecN::Zero());
     TipReference ref;
     ref.pose = loop.data.oMtip;
     double sum = 0.0;

@@ -6,16 +6,12 @@
 
 #include "control/hqp/stack_config.h"
 #include "control/model/urdf_loader.h"
+#include "tests/support/panda.h"
 
 namespace teleloco {
 namespace {
 
 const std::string kSource = TELELOCO_SOURCE_DIR;
-
-const Model& panda() {
-  static const Model model = loadUrdfModel(kSource + "/models/panda/panda.urdf");
-  return model;
-}
 
 std::string shippedConfig() {
   std::ifstream in(kSource + "/config/follower_stack.yaml");
@@ -31,7 +27,7 @@ void expectConfigError(const std::string& from, const std::string& to, const std
   ASSERT_NE(at, std::string::npos) << from;
   text.replace(at, from.size(), to);
   try {
-    parseStackSettings(text, "test.yaml", panda());
+    parseStackSettings(text, "test.yaml", test::pandaModel());
     FAIL() << "accepted: " << to;
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("test.yaml: "), std::string::npos) << e.what();
@@ -40,7 +36,8 @@ void expectConfigError(const std::string& from, const std::string& to, const std
 }
 
 TEST(StackConfig, TheShippedFileIsThePaperStack) {
-  const StackSettings s = loadStackSettings(kSource + "/config/follower_stack.yaml", panda());
+  const StackSettings s =
+      loadStackSettings(kSource + "/config/follower_stack.yaml", test::pandaModel());
   const StackSettings d = StackSettings::paperDefaults();
   ASSERT_EQ(s.level_count, d.level_count);
   for (int k = 0; k < d.level_count; ++k) {
@@ -56,7 +53,7 @@ TEST(StackConfig, TheShippedFileIsThePaperStack) {
   }
   EXPECT_EQ(s.qdd_max, d.qdd_max);
   EXPECT_EQ(s.dt, d.dt);
-  EXPECT_EQ(validate(d, panda()), "");
+  EXPECT_EQ(validate(d, test::pandaModel()), "");
 }
 
 TEST(StackConfig, BadValuesAreNamed) {
@@ -82,7 +79,7 @@ TEST(StackConfig, BadValuesAreNamed) {
                     "posture is outside the joint limits");
   expectConfigError("levels:", "levels: [", "not valid YAML");
   try {
-    loadStackSettings("/nonexistent.yaml", panda());
+    loadStackSettings("/nonexistent.yaml", test::pandaModel());
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent.yaml: cannot open"), std::string::npos);

@@ -7,23 +7,18 @@
 #include "control/model/indices.h"
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
+#include "tests/support/panda.h"
 #include "tests/support/random_states.h"
 
 namespace teleloco {
 namespace {
-
-const Model& panda() {
-  static const Model model =
-      loadUrdfModel(std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf");
-  return model;
-}
 
 Mat3 rotation(double angle, const Vec3& axis) {
   return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
 }
 
 TEST(OrientationError, IsTheRotationVectorOfTheDifference) {
-  test::RandomStates random(panda(), 3);
+  test::RandomStates random(test::pandaModel(), 3);
   for (int s = 0; s < 1000; ++s) {
     const Vec3 axis = random.symmetric(1.0).head<3>().normalized();
     const double angle = random.uniform(0.0, 3.1);
@@ -39,9 +34,9 @@ TEST(OrientationError, IsTheRotationVectorOfTheDifference) {
 }
 
 TEST(ClikTask, RowsAreJacobianAndFeedForwardPlusGainTimesError) {
-  test::RandomStates random(panda(), 4);
+  test::RandomStates random(test::pandaModel(), 4);
   Data data;
-  updateModel(panda(), data, random.q(), VecN::Zero());
+  updateModel(test::pandaModel(), data, random.q(), VecN::Zero());
   Pose target = data.oMtip;
   target.p += Vec3(0.01, -0.02, 0.03);
   target.R = rotation(0.1, Vec3::UnitZ()) * target.R;
@@ -67,23 +62,23 @@ TEST(ClikTask, RowsAreJacobianAndFeedForwardPlusGainTimesError) {
 
 TEST(ClikTask, FollowingItConvergesOnAReachablePose) {
   // Integrating the least-squares answer of eq. 7 drives the pose error down exponentially.
-  test::RandomStates random(panda(), 8);
+  test::RandomStates random(test::pandaModel(), 8);
   Data data;
   for (int trial = 0; trial < 20; ++trial) {
-    const VecN q_goal = 0.8 * random.q() + 0.2 * midRange(panda());
-    updateModel(panda(), data, q_goal, VecN::Zero());
+    const VecN q_goal = 0.8 * random.q() + 0.2 * midRange(test::pandaModel());
+    updateModel(test::pandaModel(), data, q_goal, VecN::Zero());
     const Pose goal = data.oMtip;
     VecN q = q_goal + random.symmetric(0.15);
     Jacobian A;
     Vec6 b;
     double first_error = 0.0;
     for (int step = 0; step < 2000; ++step) {
-      updateModel(panda(), data, q, VecN::Zero());
+      updateModel(test::pandaModel(), data, q, VecN::Zero());
       clikPoseTask(data, goal, Vec6::Zero(), Vec6::Constant(5.0), A, b);
       if (step == 0) first_error = (b / 5.0).norm();
       q += 1e-3 * Eigen::Matrix<double, kDof, 6>(A.completeOrthogonalDecomposition().pseudoInverse()) * b;
     }
-    updateModel(panda(), data, q, VecN::Zero());
+    updateModel(test::pandaModel(), data, q, VecN::Zero());
     clikPoseTask(data, goal, Vec6::Zero(), Vec6::Constant(5.0), A, b);
     // 2 s at gain 5: e^-10 of the start, allowing for the nonlinearity.
     EXPECT_LT((b / 5.0).norm(), 1e-3 * first_error) << "trial " << trial;
@@ -91,24 +86,24 @@ TEST(ClikTask, FollowingItConvergesOnAReachablePose) {
 }
 
 TEST(JointRangeTask, DemandsExponentialReturnToTheTarget) {
-  test::RandomStates random(panda(), 5);
+  test::RandomStates random(test::pandaModel(), 5);
   const VecN q = random.q();
-  const VecN q_bar = midRange(panda());
+  const VecN q_bar = midRange(test::pandaModel());
   MatN A;
   VecN b;
-  jointRangeTask(panda(), q, q_bar, 2.0, A, b);
+  jointRangeTask(test::pandaModel(), q, q_bar, 2.0, A, b);
   const VecN qd = A.lu().solve(b);
   EXPECT_TRUE(qd.isApprox(-2.0 * (q - q_bar)));
   // Rows normalised by the half range (eq. 8).
-  EXPECT_NEAR(A(3, 3), 1.0 / (0.5 * (panda().q_max(3) - panda().q_min(3))), 1e-15);
+  EXPECT_NEAR(A(3, 3), 1.0 / (0.5 * (test::pandaModel().q_max(3) - test::pandaModel().q_min(3))), 1e-15);
 }
 
 TEST(ManipulabilityTask, ItsDescentDirectionRaisesManipulability) {
-  test::RandomStates random(panda(), 6);
+  test::RandomStates random(test::pandaModel(), 6);
   Data data;
   for (int s = 0; s < 200; ++s) {
     const VecN q = random.q();
-    updateModel(panda(), data, q, VecN::Zero());
+    updateModel(test::pandaModel(), data, q, VecN::Zero());
     if (data.m < 1e-3) continue;
     Eigen::Matrix<double, 1, kDof> A;
     double b = 0.0;
@@ -118,19 +113,19 @@ TEST(ManipulabilityTask, ItsDescentDirectionRaisesManipulability) {
     // The minimum-norm answer of A q̇ = b moves up the gradient.
     const VecN qd = A.transpose() * (b / A.squaredNorm());
     const double m0 = data.m;
-    updateModel(panda(), data, q + 1e-6 * qd.normalized(), VecN::Zero());
+    updateModel(test::pandaModel(), data, q + 1e-6 * qd.normalized(), VecN::Zero());
     EXPECT_GT(data.m, m0);
   }
 }
 
 TEST(RegularisationTask, ItsSquaredResidualIsTheJointVelocityIndex) {
-  test::RandomStates random(panda(), 9);
+  test::RandomStates random(test::pandaModel(), 9);
   MatN A;
   VecN b;
-  regularisationTask(panda(), A, b);
+  regularisationTask(test::pandaModel(), A, b);
   for (int s = 0; s < 100; ++s) {
     const VecN qd = random.qd();
-    EXPECT_NEAR((A * qd - b).squaredNorm(), jointVelocityIndex(panda(), qd), 1e-12);
+    EXPECT_NEAR((A * qd - b).squaredNorm(), jointVelocityIndex(test::pandaModel(), qd), 1e-12);
   }
 }
 
@@ -144,7 +139,7 @@ namespace teleloco {
 namespace {
 
 TEST(HqpBuildingBlocks, AllocateNothing) {
-  const Model& model = panda();
+  const Model& model = test::pandaModel();
   auto data = std::make_unique<Data>();
   test::RandomStates random(model, 12);
   const KinematicLimits limits = kinematicLimits(model, VecN::Constant(10.0));
