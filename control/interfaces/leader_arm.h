@@ -18,7 +18,7 @@ struct LeaderImpedanceSettings {
   VecN nullspace_stiffness = VecN::Constant(10.0);                  ///< K_n [N·m/rad]
   VecN nullspace_damping = VecN::Constant(1.0);                     ///< B_n [N·m·s/rad]
   VecN nullspace_posture = VecN::Zero();                            ///< q_{n,d} [rad]
-  double ramp_time = 1.0;  ///< the impedance fades in over this long on entering locomotion [s]
+  double ramp_time = 1.0;  ///< the impedance fades in (locomotion) or out (manipulation) [s]
 };
 
 /// The pivot x_d and its (optional) motion, root frame.

@@ -85,11 +85,4 @@ BENCHMARK(BM_HqpTick)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->MinTime(1.0);
 }  // namespace
 }  // namespace teleloco
 
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  teleloco::bench::printSummaryTable();
-  return 0;
-}
+int main(int argc, char** argv) { return teleloco::bench::runBenchmarks(argc, argv); }

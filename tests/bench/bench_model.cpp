@@ -104,11 +104,8 @@ BENCHMARK(BM_KdlFullUpdate)->MinTime(1.0);
 }  // namespace teleloco
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  teleloco::bench::printSummaryTable();
+  const int status = teleloco::bench::runBenchmarks(argc, argv);
+  if (status != 0) return status;
   teleloco::bench::printRatio("full model update, KDL / teleloco", "KDL full update",
                               "teleloco full update");
   return 0;

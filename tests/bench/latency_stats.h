@@ -73,4 +73,14 @@ inline void printRatio(const std::string& label, const std::string& slow, const 
               a->second.median_ns / b->second.median_ns, slow.c_str(), fast.c_str());
 }
 
+/// The benchmark programs' main: run, then the per-call table.
+inline int runBenchmarks(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  printSummaryTable();
+  return 0;
+}
+
 }  // namespace teleloco::bench

@@ -2,6 +2,8 @@
 // leader's rigid-body dynamics, the zero-torque mode, the handle-to-base planner and eq. 4.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "control/interfaces/leader_arm.h"
 #include "control/model/dynamics.h"
 #include "control/model/operational_space.h"
@@ -98,17 +100,23 @@ TEST_F(LeaderArm, TheTorqueBlendsBetweenTheLawsWithoutAStep) {
   LeaderArmController c(s);
   VecN previous = c.update(data_, ControlMode::kManipulation, pivot, 1e-3);
   EXPECT_TRUE(previous.isApprox(data_.g + data_.c));
+  const VecN free_torque = previous;
   double largest_step = 0.0;
+  double spring = 0.0;  // largest difference between the two laws seen
   for (const ControlMode mode : {ControlMode::kLocomotion, ControlMode::kManipulation}) {
     for (int i = 0; i < 600; ++i) {
       const VecN tau = c.update(data_, mode, pivot, 1e-3);
       largest_step = std::max(largest_step, (tau - previous).cwiseAbs().maxCoeff());
+      spring = std::max(spring, (tau - free_torque).cwiseAbs().maxCoeff());
       previous = tau;
     }
     EXPECT_DOUBLE_EQ(c.blend(), mode == ControlMode::kLocomotion ? 1.0 : 0.0);
   }
-  // The full spring torque here is tens of N·m; over 500 ticks no tick changes it by > 0.2.
+  // The laws differ by many N·m here, yet no tick changes the torque by more than 0.2 N·m.
+  EXPECT_GT(spring, 5.0);
   EXPECT_LT(largest_step, 0.2);
+  std::printf("laws differ by up to %.2f N·m; largest step per tick %.4f N·m\n", spring,
+              largest_step);
 }
 
 TEST_F(LeaderArm, ManipulationIsZeroTorqueWithCompensation) {

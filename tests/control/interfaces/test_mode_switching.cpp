@@ -129,8 +129,7 @@ TEST(ArmTeleoperation, EverySwitchIsBumplessOnTheLeaderAndTheFollowerReference) 
     previous_twist = v;
   }
   EXPECT_EQ(switches, 9);
-  // Leader: the torque blends between its laws; each tick changes it by far less than the
-  // spring torques involved (several N·m).
+  // Leader: the torque blends between its laws, so no tick changes it by much.
   EXPECT_LT(largest_tau_step, 0.5);
   EXPECT_LE(largest_twist_step, BaseLimits{}.a_max.maxCoeff() * 1e-3 + 1e-12);
   // The handle moves < 0.1 mm per tick here: so does the reference, switches included.
