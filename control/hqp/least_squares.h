@@ -6,27 +6,26 @@
 /// (at most 7-column) triangular factor.
 
 #include <Eigen/Cholesky>
-#include <Eigen/QR>
+
+#include "control/hqp/small_qr.h"
 
 namespace teleloco::hqp {
 
-/// y minimising ‖M y − rhs‖ and, among those, ‖y‖; `qr` holds M's factorisation (its threshold
-/// decides the rank). Y must have room for M.cols() entries.
-template <typename Mat, typename Rhs, typename Y>
-void minimumNormSolve(const Eigen::ColPivHouseholderQR<Mat>& qr, const Rhs& rhs, Y& y) {
-  constexpr int kMaxCols = Mat::MaxColsAtCompileTime;
-  using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxCols, 1>;
-  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxCols, kMaxCols>;
+/// y minimising ‖M y − rhs‖ and, among those, ‖y‖; `qr` holds M's factorisation, of numerical
+/// rank `rank`. Y must have room for M.cols() entries.
+template <int MaxRows, int MaxCols, typename Rhs, typename Y>
+void minimumNormSolve(const SmallQr<MaxRows, MaxCols>& qr, Eigen::Index rank, const Rhs& rhs,
+                      Y& y) {
+  using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxCols, 1>;
+  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, MaxCols>;
   const Eigen::Index d = qr.cols();
-  const Eigen::Index rank = qr.rank();
   y.setZero(d);
   if (rank == 0) return;
 
   typename Rhs::PlainObject c = rhs;
-  c.applyOnTheLeft(qr.householderQ().setLength(qr.nonzeroPivots()).adjoint());
-  const auto R11 = qr.matrixQR().topLeftCorner(rank, rank).template triangularView<Eigen::Upper>();
+  qr.applyQTranspose(rank, c);
   Column basic = c.head(rank);
-  R11.solveInPlace(basic);
+  qr.solveR(rank, basic);
 
   Column permuted(d);
   if (rank == d) {
@@ -34,14 +33,17 @@ void minimumNormSolve(const Eigen::ColPivHouseholderQR<Mat>& qr, const Rhs& rhs,
   } else {
     // Solutions are [basic − T w; w] with T = R11⁻¹ R12; the shortest has (TᵀT + I) w = Tᵀ basic.
     Square T = qr.matrixQR().topRightCorner(rank, d - rank);
-    R11.solveInPlace(T);
+    for (Eigen::Index j = 0; j < T.cols(); ++j) {
+      auto column = T.col(j);
+      qr.solveR(rank, column);
+    }
     Square normal = T.transpose() * T;
     normal.diagonal().array() += 1.0;
     const Column w = normal.llt().solve(T.transpose() * basic);
     permuted.head(rank) = basic - T * w;
     permuted.tail(d - rank) = w;
   }
-  y = qr.colsPermutation() * permuted;
+  for (Eigen::Index j = 0; j < d; ++j) y(qr.permutation(j)) = permuted(j);
 }
 
 }  // namespace teleloco::hqp

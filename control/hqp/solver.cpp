@@ -3,7 +3,6 @@
 #include "control/hqp/general_rows.h"
 #include "control/hqp/least_squares.h"
 
-#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 
@@ -19,15 +18,19 @@ template <int N>
 using Stack = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows + N, N>;
 template <int N>
 using StackVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows + N, 1>;
-template <int N>
-using Span = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N + kMaxRows>;
+
+// Every entry finite, in one vectorised pass (Eigen's allFinite tests entry by entry): x·0 is
+// 0 for a finite x and NaN for ±∞ or NaN, so the sum is 0 exactly when all are finite.
+template <typename Derived>
+bool allFinite(const Eigen::DenseBase<Derived>& m) {
+  return (m.derived().array() * 0.0).sum() == 0.0;
+}
 
 template <int N>
 bool finite(const BasicProblem<N>& p) {
-  if (!p.lower.allFinite() || !p.upper.allFinite()) return false;
   for (int k = 0; k < p.level_count; ++k) {
     const BasicLevel<N>& l = p.levels[static_cast<std::size_t>(k)];
-    if (!l.A.allFinite() || !l.b.allFinite() || !std::isfinite(l.damping) || l.damping < 0.0) {
+    if (!allFinite(l.A) || !allFinite(l.b) || !std::isfinite(l.damping) || l.damping < 0.0) {
       return false;
     }
   }
@@ -66,7 +69,7 @@ const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
     result_.status = Status::kInvalidBounds;
     return result_;
   }
-  if (!finite(p) || p.level_count < 0 || p.level_count > kLevelSlots) {
+  if (p.level_count < 0 || p.level_count > kLevelSlots || !finite(p)) {
     result_.status = Status::kInvalidProblem;
     result_.x = clip(result_.x, p);
     return result_;
@@ -84,6 +87,7 @@ const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
     }
   }
   Z_.setIdentity(N, N);
+  z_is_identity_ = true;
   int iterations_left = settings_.max_iterations;
   Status status = Status::kOk;
   for (int k = 0; k < p.level_count; ++k) {
@@ -136,9 +140,10 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
   Stack<N> M;          // [A Z; μ Z]
   StackVector<N> rhs;  // [b − A x; −μ x]
   SmallVector<N> y;
-  Eigen::ColPivHouseholderQR<Small<N>> held_qr(N, N);
-  held_qr.setThreshold(settings_.rank_tolerance);
-  Eigen::ColPivHouseholderQR<Stack<N>> lsq(kMaxRows + N, N);
+  SmallQr<N, N> held_qr;
+  Eigen::Index held_rank = 0;
+  SmallQr<kMaxRows + N, N> lsq;
+  Small<N> free;  // N_W, in the coordinates of Z_
 
   // After an unblocked step the iterate is optimal on its working set: the next pass goes
   // straight to the multipliers, reusing that working set's factorisation.
@@ -153,24 +158,29 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
     Vector step = Vector::Zero();
     if (!stationary) {
       Eigen::Index d = dz;
+      const bool all_free = h == 0 && z_is_identity_;  // Z = I: A Z and Z y are skipped
       if (h == 0) {
         Z = Z_;
       } else {
         held_rows.resize(dz, h);
         for (int j = 0; j < h; ++j) held_rows.col(j) = Z_.row(held[static_cast<std::size_t>(j)]).transpose();
         held_qr.compute(held_rows);
-        d = dz - held_qr.rank();
+        held_rank = held_qr.rank(settings_.rank_tolerance * held_qr.maxPivot());
+        d = dz - held_rank;
         if (d > 0) {
-          Z = Z_;
-          Z.applyOnTheRight(held_qr.householderQ());
-          Z = Basis(Z.rightCols(d));
+          held_qr.complement(held_rank, free);
+          toVariables(free, Z);
         }
       }
       if (d > 0) {
         const Eigen::Index damping_rows = mu > 0.0 ? N : 0;
         M.resize(m + damping_rows, d);
         rhs.resize(m + damping_rows);
-        M.topRows(m).noalias() = level.A * Z;
+        if (all_free) {
+          M.topRows(m) = level.A;
+        } else {
+          M.topRows(m).noalias() = level.A * Z;
+        }
         rhs.head(m) = level.b - level.A * x;
         if (mu > 0.0) {
           // Rows μ x_i of the damped variables (the others get zero rows).
@@ -181,9 +191,12 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
           }
         }
         lsq.compute(M);
-        lsq.setThreshold(settings_.rank_tolerance * a_scale / std::max(lsq.maxPivot(), 1e-300));
-        minimumNormSolve(lsq, rhs, y);
-        step.noalias() = Z * y;
+        minimumNormSolve(lsq, lsq.rank(settings_.rank_tolerance * a_scale), rhs, y);
+        if (all_free) {
+          step = y;
+        } else {
+          step.noalias() = Z * y;
+        }
         for (int j = 0; j < h; ++j) step(held[static_cast<std::size_t>(j)]) = 0.0;  // rounding
       }
     }
@@ -196,7 +209,8 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
       Vector gradient = level.A.transpose() * (level.A * x - level.b);
       if (mu > 0.0) gradient.head(p.damped) += mu * mu * x.head(p.damped);
       const SmallVector<N> projected = Z_.transpose() * gradient;
-      const SmallVector<N> lambda = held_qr.solve(projected);
+      SmallVector<N> lambda;
+      held_qr.solve(held_rank, projected, lambda);
       int release = -1;
       double worst = 1e-10 * scale;
       for (int j = 0; j < h; ++j) {
@@ -246,17 +260,30 @@ void BasicSolver<N>::narrowNullspace(const Level& level) {
   const Eigen::Index m = level.A.rows();
   const Eigen::Index dz = Z_.cols();
   if (m == 0 || dz == 0) return;
-  Span<N> AZt = (level.A * Z_).transpose();  // dz × m
-  Eigen::ColPivHouseholderQR<Span<N>> qr(AZt.rows(), AZt.cols());
-  qr.compute(AZt);
-  const double a_scale = level.A.cwiseAbs().maxCoeff();
-  qr.setThreshold(settings_.rank_tolerance * a_scale / std::max(qr.maxPivot(), 1e-300));
-  const Eigen::Index rank = qr.rank();
+  SmallQr<N, N + kMaxRows> qr;
+  if (z_is_identity_) {
+    qr.compute(level.A.transpose());
+  } else {
+    qr.compute((level.A * Z_).transpose());  // dz × m
+  }
+  const Eigen::Index rank = qr.rank(settings_.rank_tolerance * level.A.cwiseAbs().maxCoeff());
   if (rank == 0) return;
-  // Z Q without forming Q: its last dz − rank columns span what this level leaves free.
-  Basis ZQ = Z_;
-  ZQ.applyOnTheRight(qr.householderQ());
-  Z_ = ZQ.rightCols(dz - rank);
+  // The directions of Z_ orthogonal to this level's rows (in Z_'s coordinates).
+  Small<N> free;
+  qr.complement(rank, free);
+  Basis narrowed;
+  toVariables(free, narrowed);
+  Z_ = narrowed;
+  z_is_identity_ = false;
+}
+
+template <int N>
+void BasicSolver<N>::toVariables(const Small<N>& coordinates, Basis& directions) const {
+  if (z_is_identity_) {
+    directions = coordinates;
+  } else {
+    directions.noalias() = Z_ * coordinates;
+  }
 }
 
 template class BasicSolver<kVars>;

@@ -72,6 +72,9 @@ class BasicSolver {
   bool solveLevel(const Problem& p, const Level& level, ActiveSet& active, Vector& x,
                   int& iterations_left);
   void narrowNullspace(const Level& level);
+  /// Z_ C: the directions, in the variables, of C given in Z_'s coordinates.
+  void toVariables(const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>& coordinates,
+                   Basis& directions) const;
 
   Settings settings_;
   Result result_;
@@ -80,6 +83,9 @@ class BasicSolver {
   // Orthonormal basis of the directions that keep every higher level at its optimum
   // (the nullspace of their stacked A); all of R^N before the first level.
   Basis Z_ = Basis(N, 0);
+  // Z_ is the identity until the first level with rows narrows it: the products with it are
+  // skipped then (the top level, the largest, works on all of R^N).
+  bool z_is_identity_ = false;
 };
 
 using Result = BasicResult<kVars>;
