@@ -25,6 +25,8 @@ endif()
 
 add_subdirectory(control)
 if(NOT TELELOCO_CONTROL_ONLY)
+  add_subdirectory(hal)
+  add_subdirectory(sim_hal)
   add_subdirectory(firmware)
 endif()
 if(TELELOCO_BUILD_TESTS)

@@ -35,8 +35,8 @@ add_library(teleloco_interfaces interfaces/motion_axis_processor.cpp interfaces/
 target_link_libraries(teleloco_interfaces PUBLIC teleloco_model teleloco_hqp PRIVATE teleloco_flags)
 
 # The follower's base and arm controllers.
-add_library(teleloco_follower base/mecanum.cpp follower/joint_impedance.cpp)
-target_link_libraries(teleloco_follower PUBLIC teleloco_model PRIVATE teleloco_flags)
+add_library(teleloco_follower base/mecanum.cpp follower/joint_impedance.cpp follower/follower_arm.cpp)
+target_link_libraries(teleloco_follower PUBLIC teleloco_model teleloco_hqp PRIVATE teleloco_flags)
 
 # The experiments' measures (paper Tables I and II).
 add_library(teleloco_metrics metrics/metrics.cpp)

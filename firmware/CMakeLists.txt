@@ -3,14 +3,29 @@
 find_package(CLI11 CONFIG REQUIRED)
 # JSON input of the offline tools; host build only, never in control/.
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_library(teleloco_cli_text number_list.cpp json_writer.cpp line_output.cpp)
 target_include_directories(teleloco_cli_text PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_cli_text PRIVATE teleloco_flags)
 
-add_executable(teleloco teleloco_main.cpp model_command.cpp hqp_command.cpp hqp_json.cpp)
-target_link_libraries(teleloco PRIVATE teleloco_cli_text teleloco_urdf teleloco_hqp CLI11::CLI11
-                      nlohmann_json::nlohmann_json teleloco_flags)
-# The model the program uses when --urdf is not given: the one in this source tree.
+# The cyclic executive, the telemetry path and the teleoperation system's tick over the HAL.
+add_library(teleloco_executive telemetry/csv_log_writer.cpp teleop/teleop_system.cpp)
+target_include_directories(teleloco_executive PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(teleloco_executive PUBLIC teleloco_hal teleloco_follower teleloco_interfaces
+                      teleloco_hqp Threads::Threads PRIVATE teleloco_flags)
+
+# The composition root of `teleloco sim` (a library, so that tests can drive it tick by tick).
+add_library(teleloco_sim_run sim/sim_experiment.cpp sim/sim_run.cpp sim/sim_report.cpp)
+target_link_libraries(teleloco_sim_run PUBLIC teleloco_executive teleloco_sim_devices
+                      teleloco_sim_operator teleloco_hal_linux teleloco_urdf teleloco_hqp_config
+                      PRIVATE nlohmann_json::nlohmann_json teleloco_flags)
+
+add_executable(teleloco teleloco_main.cpp model_command.cpp hqp_command.cpp hqp_json.cpp
+               sim/sim_command.cpp)
+target_link_libraries(teleloco PRIVATE teleloco_cli_text teleloco_urdf teleloco_hqp teleloco_sim_run
+                      CLI11::CLI11 nlohmann_json::nlohmann_json teleloco_flags)
+# The model and stack the program uses when --urdf / --stack are not given: this source tree's.
 target_compile_definitions(teleloco PRIVATE
-  TELELOCO_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/models/panda/panda.urdf")
+  TELELOCO_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/models/panda/panda.urdf"
+  TELELOCO_DEFAULT_STACK="${PROJECT_SOURCE_DIR}/config/follower_stack.yaml")

@@ -9,13 +9,15 @@
 
 #include "firmware/hqp_command.h"
 #include "firmware/model_command.h"
+#include "firmware/sim/sim_command.h"
 #include "firmware/subcommand.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"teleloco: reconfigurable tele-locomanipulation controller", "teleloco"};
   app.require_subcommand(1);
   const std::array commands = {teleloco::cli::addModelCommand(app),
-                               teleloco::cli::addHqpCommand(app)};
+                               teleloco::cli::addHqpCommand(app),
+                               teleloco::cli::addSimCommand(app)};
 
   CLI11_PARSE(app, argc, argv);
 

@@ -36,6 +36,7 @@ endfunction()
 
 add_subdirectory(control)
 if(NOT TELELOCO_CONTROL_ONLY)
+  add_subdirectory(sim_hal)
   add_subdirectory(firmware)
 endif()
 if(TELELOCO_BUILD_BENCHMARKS)

@@ -27,6 +27,10 @@ class ArmTeleoperation {
   /// follower_tip: the follower's tip pose now (for anchoring).
   void update(const Data& leader, const ModeRequest& keys, const Pose& follower_tip, double dt);
 
+  /// Start-up: the follower reference starts at the follower's tip, the handle's pose now is the
+  /// origin of its increments (so a system starting in locomotion sends a reference that holds).
+  void anchor(const Pose& follower_tip, const Pose& handle) { map_.anchor(follower_tip, handle); }
+
   const ModeManager& modes() const { return modes_; }
   const VecN& leaderTorque() const { return leader_.torque(); }
   const Vec3& baseTwist() const { return base_twist_; }

@@ -13,3 +13,10 @@ endif()
 add_executable(bench_hqp bench_hqp.cpp)
 target_link_libraries(bench_hqp PRIVATE teleloco_hqp teleloco_urdf benchmark::benchmark teleloco_flags)
 target_compile_definitions(bench_hqp PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The simulation's real-time factor and the executive's per-tick time (host only: ODE).
+if(NOT TELELOCO_CONTROL_ONLY)
+  add_executable(bench_sim bench_sim.cpp)
+  target_link_libraries(bench_sim PRIVATE teleloco_sim_run benchmark::benchmark teleloco_flags)
+  target_compile_definitions(bench_sim PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -3,8 +3,17 @@
 find_package(nlohmann_json 3 REQUIRED)
 teleloco_add_test(test_firmware
   SOURCES test_number_list.cpp test_json_writer.cpp test_model_command.cpp test_hqp_command.cpp
+          test_sim_command.cpp
           run_program.cpp json_reader.cpp
   LIBS teleloco_cli_text nlohmann_json::nlohmann_json)
 target_compile_definitions(test_firmware PRIVATE TELELOCO_EXECUTABLE="$<TARGET_FILE:teleloco>")
 # The tests run the executable, so it must be built first.
 add_dependencies(test_firmware teleloco)
+
+# The executive, the telemetry path and the simulated link and clock.
+teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp test_teleop_system.cpp
+  LIBS teleloco_executive teleloco_sim_devices teleloco_hal_linux teleloco_urdf)
+
+# `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons).
+teleloco_add_test(test_sim_run SOURCES test_sim_run.cpp
+  LIBS teleloco_sim_run nlohmann_json::nlohmann_json)

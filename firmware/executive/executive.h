@@ -1,0 +1,90 @@
+#pragma once
+/// @file executive.h
+/// The cyclic executive: every base tick it runs the due tasks of a static frame table in
+/// table order (read → … → write), measures each on the monotonic clock, then sleeps on the
+/// injected hal::Clock until the next absolute deadline. With the simulator's lockstep clock the
+/// sleep steps the physics; with the real-time clock it is an absolute-deadline sleep — the
+/// same code either way. The tick itself allocates nothing and has no unbounded loop.
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "firmware/executive/frame_table.h"
+#include "hal/clock.h"
+
+namespace teleloco::exec {
+
+/// What System must offer besides its tasks: finished() ends the run (checked after each tick),
+/// idle() runs in the sleep phase between ticks (not timed, not part of the tick: e.g. the
+/// simulation waits there for the log writer instead of dropping records).
+template <class System, std::size_t N>
+class Executive {
+ public:
+  using Table = std::array<FrameTask<System>, N>;
+  /// A function returning the monotonic time of the computer [ns], for the counters only.
+  using Stopwatch = hal::Nanoseconds (*)();
+
+  Executive(hal::Clock& clock, System& system, const Table& table, hal::Nanoseconds period,
+            Stopwatch stopwatch)
+      : clock_(clock), system_(system), table_(table), period_(period), stopwatch_(stopwatch) {
+    const int bad = validateTable(table_.data(), N);
+    if (bad >= 0) {
+      throw std::invalid_argument(std::string("frame table: task '") + table_[std::size_t(bad)].name +
+                                  "' needs divider ≥ 1, 0 ≤ offset < divider, budget > 0");
+    }
+    if (period_ <= 0) throw std::invalid_argument("frame table: the base tick must be > 0");
+  }
+
+  /// Runs one tick at the current time: the due tasks, in order.
+  void tick() {
+    const hal::Nanoseconds now = clock_.now();
+    const hal::Nanoseconds tick_start = stopwatch_();
+    hal::Nanoseconds start = tick_start;
+    for (std::size_t i = 0; i < N; ++i) {
+      const FrameTask<System>& task = table_[i];
+      if (ticks_ % std::uint64_t(task.divider) != std::uint64_t(task.offset)) continue;
+      (system_.*task.run)(now);
+      const hal::Nanoseconds end = stopwatch_();
+      timing_[i].add(end - start, task.budget);
+      start = end;
+    }
+    tick_timing_.add(start - tick_start, period_);
+    ++ticks_;
+  }
+
+  /// Runs ticks on absolute deadlines until system.finished() or max_ticks. Returns the ticks run.
+  std::uint64_t run(std::uint64_t max_ticks) {
+    hal::Nanoseconds deadline = clock_.now();
+    const std::uint64_t first = ticks_;
+    while (ticks_ - first < max_ticks) {
+      tick();
+      if (system_.finished()) break;
+      deadline += period_;
+      if (clock_.now() > deadline) ++late_ticks_;  // real time only: the tick ran past its slot
+      system_.idle();
+      clock_.sleepUntil(deadline);
+    }
+    return ticks_ - first;
+  }
+
+  const std::array<TaskTiming, N>& timing() const { return timing_; }
+  const TaskTiming& tickTiming() const { return tick_timing_; }
+  const Table& table() const { return table_; }
+  std::uint64_t ticks() const { return ticks_; }
+  std::uint64_t lateTicks() const { return late_ticks_; }
+
+ private:
+  hal::Clock& clock_;
+  System& system_;
+  Table table_;
+  hal::Nanoseconds period_;
+  Stopwatch stopwatch_;
+  std::array<TaskTiming, N> timing_{};
+  TaskTiming tick_timing_{};
+  std::uint64_t ticks_ = 0;
+  std::uint64_t late_ticks_ = 0;
+};
+
+}  // namespace teleloco::exec

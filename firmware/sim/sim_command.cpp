@@ -1,0 +1,81 @@
+#include "firmware/sim/sim_command.h"
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include "firmware/sim/sim_report.h"
+#include "firmware/sim/sim_run.h"
+
+namespace teleloco::cli {
+namespace {
+
+struct SimArguments {
+  simrun::SimOptions options;
+  bool plots = true;
+};
+
+int runSim(const SimArguments& arguments) {
+  try {
+    simrun::SimRun run(arguments.options);
+    run.start();
+    const simrun::SimSummary summary = run.runToEnd();
+    {
+      std::ofstream json(arguments.options.out + "/metrics.json");
+      json << simrun::metricsJson(run, summary) << '\n';
+      if (!json) {
+        std::cerr << "teleloco sim: " << arguments.options.out << "/metrics.json: cannot write\n";
+        return kExitBadInput;
+      }
+    }
+    simrun::printSummary(std::cout, run, summary);
+    if (arguments.plots) {
+      if (const std::string problem = simrun::drawPlots(run); !problem.empty()) {
+        std::cerr << "teleloco sim: plots not drawn: " << problem << '\n';
+      }
+    }
+    return kExitOk;
+  } catch (const simrun::StartupError& e) {
+    std::cerr << "teleloco sim: " << e.what() << '\n';
+    return e.exitCode();
+  }
+}
+
+}  // namespace
+
+Subcommand addSimCommand(CLI::App& parent) {
+  CLI::App* app = parent.add_subcommand(
+      "sim", "Run one of the paper's experiments in the lockstep ODE simulation");
+  auto arguments = std::make_shared<SimArguments>();
+  simrun::SimOptions& o = arguments->options;
+  o.urdf = TELELOCO_DEFAULT_URDF;
+  o.stack_config = TELELOCO_DEFAULT_STACK;
+  const std::map<std::string, simrun::Experiment> experiments = {
+      {"path-tracking", simrun::Experiment::kPathTracking},
+      {"target-selection", simrun::Experiment::kTargetSelection}};
+  const std::map<std::string, exec::OperatorInterface> interfaces = {
+      {"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
+  const std::map<std::string, bool> switches = {{"on", true}, {"off", false}};
+  app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
+      ->transform(CLI::CheckedTransformer(experiments, CLI::ignore_case));
+  app->add_option("--interface", o.interface, "arm | mouse")
+      ->transform(CLI::CheckedTransformer(interfaces, CLI::ignore_case));
+  app->add_option("--manipulability", o.manipulability, "on | off: the eq. 15 task")
+      ->transform(CLI::CheckedTransformer(switches, CLI::ignore_case));
+  app->add_option("--seed", o.seed, "the synthetic operator's seed");
+  app->add_option("--out", o.out, "output folder (created)")->capture_default_str();
+  app->add_option("--urdf", o.urdf, "arm model")->check(CLI::ExistingFile)->capture_default_str();
+  app->add_option("--stack", o.stack_config, "the follower's HQP stack (YAML)")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  app->add_option("--time-limit", o.time_limit, "stop after this simulated time [s] (0: the experiment's own)")
+      ->check(CLI::Range(0.0, 3600.0));
+  app->add_option("--link-latency", o.link_latency, "leader→follower link latency [ticks]")
+      ->check(CLI::Range(0, 31));
+  app->add_flag("!--no-plots", arguments->plots, "skip the gnuplot figures");
+  return {app, [arguments] { return runSim(*arguments); }};
+}
+
+}  // namespace teleloco::cli

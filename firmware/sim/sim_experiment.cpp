@@ -1,0 +1,74 @@
+#include "firmware/sim/sim_experiment.h"
+
+#include <cmath>
+
+#include "control/model/indices.h"
+#include "control/model/kinematics.h"
+
+namespace teleloco::simrun {
+
+SimExperiment::SimExperiment(const Model& model, sim::World& world, Experiment experiment,
+                             const sim::SceneLayout& layout, sim::Conveyor& conveyor,
+                             sim::Operator& op, sim::SimMouse* mouse, sim::SimKeyboard* keys,
+                             double time_limit)
+    : model_(model),
+      world_(world),
+      experiment_(experiment),
+      operator_(op),
+      mouse_(mouse),
+      keys_(keys),
+      step_(static_cast<hal::Nanoseconds>(std::llround(world.step_size() * 1e9))),
+      steps_per_tick_(static_cast<int>(hal::kMillisecond / step_)),
+      time_limit_(static_cast<hal::Nanoseconds>(std::llround(time_limit * 1e9))),
+      conveyor_(conveyor) {
+  if (experiment == Experiment::kPathTracking) {
+    path_.emplace(layout.table.path);
+  } else {
+    target_.emplace(conveyor_);
+  }
+}
+
+void SimExperiment::step() {
+  if (substep_ == 0) act();
+  world_.step();
+  now_ += step_;
+  if (++substep_ == steps_per_tick_) {
+    substep_ = 0;
+    observe();
+  }
+}
+
+void SimExperiment::act() {
+  const sim::OperatorAction& action = operator_.act(world_.truth());
+  if (mouse_) mouse_->set(action.mouse_axes, action.mouse_buttons, now_);
+  if (keys_) keys_->set(action.keys_held, now_);
+  if (keys_) world_.setHandWrench(action.hand_wrench);  // the arm interface's hand
+}
+
+void SimExperiment::observe() {
+  const sim::WorldTruth& truth = world_.truth();
+  if (path_) {
+    forwardKinematics(model_, truth_data_, truth.follower_q);
+    computeJacobian(truth_data_);
+    computeManipulability(truth_data_);
+    path_->observe(truth, truth_data_.m, 1e-3);
+  } else {
+    target_->observe(truth);
+  }
+}
+
+void SimExperiment::fill(exec::TelemetryRecord& record) const {
+  const sim::WorldTruth& truth = world_.truth();
+  for (int i = 0; i < 3; ++i) {
+    record.truth_tip[std::size_t(i)] = truth.follower_tip.p(i);
+    record.truth_base[std::size_t(i)] = truth.base_pose(i);
+  }
+}
+
+bool SimExperiment::finished() const {
+  if (now_ >= time_limit_) return true;
+  if (path_) return path_->done() || path_->passedTimeout();
+  return target_->done();
+}
+
+}  // namespace teleloco::simrun

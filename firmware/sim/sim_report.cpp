@@ -1,0 +1,155 @@
+#include "firmware/sim/sim_report.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+namespace teleloco::simrun {
+namespace {
+
+nlohmann::json experimentMetrics(const SimExperiment& experiment) {
+  nlohmann::json j;
+  if (const sim::PathTrackingReferee* path = experiment.pathTracking()) {
+    const PathTrackingMetrics& m = path->metrics();
+    j["e_rms"] = m.rms();
+    j["e_mean"] = m.mean();
+    j["e_std"] = m.standardDeviation();
+    j["mu_m"] = m.meanManipulability();
+    j["t_task"] = path->taskTime();
+    j["t_draw"] = path->drawTime();
+    j["turns"] = path->turns();
+    j["completed"] = path->done();
+  } else if (const sim::TargetSelectionReferee* target = experiment.targetSelection()) {
+    const TargetScore& s = target->score();
+    j["hits"] = {{"red", s.red}, {"yellow", s.yellow}, {"green", s.green}};
+    j["wrong"] = s.wrong;
+    j["score"] = s.score();
+    j["touches"] = target->touches();
+    j["completed"] = target->done();
+  }
+  return j;
+}
+
+}  // namespace
+
+const char* toString(Experiment experiment) {
+  return experiment == Experiment::kPathTracking ? "path-tracking" : "target-selection";
+}
+
+const char* toString(exec::OperatorInterface interface) {
+  return interface == exec::OperatorInterface::kArm ? "arm" : "mouse";
+}
+
+std::string metricsJson(const SimRun& run, const SimSummary& summary) {
+  const SimOptions& o = run.options();
+  nlohmann::json j;
+  j["experiment"] = toString(o.experiment);
+  j["interface"] = toString(o.interface);
+  j["manipulability"] = o.manipulability;
+  j["seed"] = o.seed;
+  j["metrics"] = experimentMetrics(run.experiment());
+  j["sim_seconds"] = summary.sim_seconds;
+  j["wall_seconds"] = summary.wall_seconds;
+  j["real_time_factor"] = summary.wall_seconds > 0 ? summary.sim_seconds / summary.wall_seconds : 0.0;
+  j["ticks"] = summary.ticks;
+  j["log_records"] = summary.records;
+  j["dropped_records"] = run.system().droppedRecords();
+  j["faults"] = run.system().faults();
+  const Executive& exec = run.executive();
+  nlohmann::json timing = nlohmann::json::object();
+  for (std::size_t i = 0; i < exec::TeleopSystem::kTasks; ++i) {
+    const exec::TaskTiming& t = exec.timing()[i];
+    timing[exec.table()[i].name] = {{"runs", t.runs},
+                                    {"mean_us", t.meanMicroseconds()},
+                                    {"max_us", 1e-3 * double(t.max)},
+                                    {"p99_bound_us", t.quantileBoundMicroseconds(0.99)},
+                                    {"budget_us", 1e-3 * double(exec.table()[i].budget)},
+                                    {"overruns", t.overruns}};
+  }
+  const exec::TaskTiming& tick = exec.tickTiming();
+  timing["tick"] = {{"runs", tick.runs},
+                    {"mean_us", tick.meanMicroseconds()},
+                    {"max_us", 1e-3 * double(tick.max)},
+                    {"p99_bound_us", tick.quantileBoundMicroseconds(0.99)}};
+  j["timing"] = timing;
+  return j.dump(2);
+}
+
+void printSummary(std::ostream& out, const SimRun& run, const SimSummary& summary) {
+  const SimOptions& o = run.options();
+  const nlohmann::json m = experimentMetrics(run.experiment());
+  out << "teleloco sim: " << toString(o.experiment) << ", " << toString(o.interface)
+      << " interface, manipulability " << (o.manipulability ? "on" : "off") << ", seed " << o.seed
+      << '\n';
+  out << std::fixed << std::setprecision(4);
+  auto row = [&](const char* name, const std::string& value) {
+    out << "  " << std::left << std::setw(22) << name << value << '\n';
+  };
+  for (const auto& [key, value] : m.items()) {
+    if (value.is_object()) {
+      std::string text;
+      for (const auto& [k, v] : value.items()) text += k + " " + v.dump() + "  ";
+      row(key.c_str(), text);
+    } else {
+      row(key.c_str(), value.dump());
+    }
+  }
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.1f s in %.2f s (%.1fx real time)", summary.sim_seconds,
+                summary.wall_seconds,
+                summary.wall_seconds > 0 ? summary.sim_seconds / summary.wall_seconds : 0.0);
+  row("simulated", buffer);
+  std::snprintf(buffer, sizeof buffer, "mean %.1f us, max %.1f us",
+                run.executive().tickTiming().meanMicroseconds(),
+                1e-3 * double(run.executive().tickTiming().max));
+  row("executive tick", buffer);
+  row("faults", std::to_string(run.system().faults()));
+  row("outputs", o.out + "/{log.csv, metrics.json, *.png}");
+}
+
+std::string drawPlots(const SimRun& run) {
+  const std::string dir = run.options().out;
+  const std::string script = dir + "/plots.gp";
+  std::ofstream gp(script);
+  if (!gp) return script + ": cannot write";
+  // Columns are found by name in the CSV header (gnuplot's columnheader), so the script does
+  // not depend on the column order.
+  gp << "set datafile separator ','\nset key autotitle columnhead\n"
+     << "set terminal pngcairo size 1000,500 noenhanced\n";
+  const bool path = run.options().experiment == Experiment::kPathTracking;
+  if (path) {
+    const sim::Circle& c = run.layout().table.path;
+    gp << "cx=" << c.centre.x() << "; cy=" << c.centre.y() << "; r=" << c.radius << "\n"
+       << "d(x,y)=sqrt((x-cx)**2+(y-cy)**2)\n";
+    gp << "set output '" << dir << "/tip_xy.png'\nset xlabel 't [s]'\nset ylabel '[m]'\n"
+       << "plot '" << dir << "/log.csv' using 'time':'truth_tip0' with lines title 'x_EE', "
+       << "'' using 'time':(cx+r*(column('truth_tip0')-cx)/d(column('truth_tip0'),column('truth_tip1'))) "
+          "with lines dt 2 title 'x on path', "
+       << "'' using 'time':'truth_tip1' with lines title 'y_EE', "
+       << "'' using 'time':(cy+r*(column('truth_tip1')-cy)/d(column('truth_tip0'),column('truth_tip1'))) "
+          "with lines dt 2 title 'y on path'\n";
+    gp << "set output '" << dir << "/tip_path.png'\nset size ratio -1\nset xlabel 'x [m]'\n"
+       << "set ylabel 'y [m]'\nset parametric\nset trange [0:2*pi]\n"
+       << "plot '" << dir << "/log.csv' using 'truth_tip0':'truth_tip1' with lines title 'tip', "
+       << "cx+r*cos(t),cy+r*sin(t) with lines lw 2 title 'target path'\n"
+       << "unset parametric\nset size noratio\n";
+  } else {
+    gp << "set output '" << dir << "/tip_xy.png'\nset xlabel 't [s]'\nset ylabel '[m]'\n"
+       << "plot '" << dir << "/log.csv' using 'time':'truth_tip0' with lines title 'x_EE', "
+       << "'' using 'time':'truth_tip1' with lines title 'y_EE', "
+       << "'' using 'time':'truth_tip2' with lines title 'z_EE'\n";
+  }
+  gp << "set output '" << dir << "/manipulability.png'\nset xlabel 't [s]'\nset ylabel 'm(q)'\n"
+     << "plot '" << dir << "/log.csv' using 'time':'m' with lines title 'm(q)', "
+     << "'' using 'time':(column('control_mode')*0.02) with steps title 'manipulation mode (0.02)'\n";
+  gp.close();
+  const std::string command = "gnuplot '" + script + "' 2>'" + dir + "/gnuplot.err'";
+  const int status = std::system(command.c_str());
+  if (status != 0) return "gnuplot failed (see " + dir + "/gnuplot.err)";
+  return {};
+}
+
+}  // namespace teleloco::simrun

@@ -1,0 +1,106 @@
+#pragma once
+/// @file sim_run.h
+/// The composition root of `teleloco sim`: builds every piece once at start-up — the model, the
+/// follower stack from its YAML file, the ODE world of the chosen experiment's scene, the
+/// simulated devices, the synthetic operator, the teleoperation system and its executive — and
+/// runs it in lockstep. Start-up failures throw StartupError with a clear message before
+/// anything runs.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "control/model/model.h"
+#include "firmware/executive/executive.h"
+#include "firmware/sim/sim_experiment.h"
+#include "firmware/telemetry/csv_log_writer.h"
+#include "firmware/teleop/teleop_system.h"
+#include "sim_hal/devices/loopback_link.h"
+#include "sim_hal/devices/sim_arm.h"
+#include "sim_hal/devices/sim_base.h"
+
+namespace teleloco::simrun {
+
+struct SimOptions {
+  Experiment experiment = Experiment::kPathTracking;
+  exec::OperatorInterface interface = exec::OperatorInterface::kArm;
+  bool manipulability = true;
+  std::uint64_t seed = 1;
+  std::string out = "teleloco-sim";     ///< output folder (created)
+  std::string urdf;                      ///< the arm model (both arms)
+  std::string stack_config;              ///< the follower's HQP stack (YAML)
+  double time_limit = 0.0;               ///< [s]; 0: the experiment's own (240 s / 62 s)
+  int link_latency = 1;                  ///< leader → follower link latency [ticks]
+};
+
+class StartupError : public std::runtime_error {
+ public:
+  StartupError(const std::string& message, int exit_code)
+      : std::runtime_error(message), exit_code_(exit_code) {}
+  int exitCode() const { return exit_code_; }
+
+ private:
+  int exit_code_;
+};
+
+using Executive = exec::Executive<exec::TeleopSystem, exec::TeleopSystem::kTasks>;
+
+struct SimSummary {
+  double sim_seconds = 0.0;
+  double wall_seconds = 0.0;
+  std::uint64_t ticks = 0;
+  std::size_t records = 0;
+};
+
+class SimRun {
+ public:
+  explicit SimRun(const SimOptions& options);
+  ~SimRun();
+
+  /// Starts the devices, the controllers and the log writer.
+  void start();
+  /// One tick of the executive, then the lockstep sleep to the next deadline (for tests).
+  void tickOnce();
+  /// Runs to the end (the referee is done, or the time limit), stops and flushes the log.
+  SimSummary runToEnd();
+
+  const SimOptions& options() const { return options_; }
+  const Model& model() const { return *model_; }
+  const sim::SceneLayout& layout() const { return layout_; }
+  const SimExperiment& experiment() const { return *experiment_; }
+  const exec::TeleopSystem& system() const { return *system_; }
+  const Executive& executive() const { return *executive_; }
+  Executive& executive() { return *executive_; }
+  sim::SimClock& clock() { return *clock_; }
+  std::string logPath() const { return options_.out + "/log.csv"; }
+
+ private:
+  SimOptions options_;
+  std::unique_ptr<Model> model_;
+  sim::SceneLayout layout_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<sim::SimMouse> mouse_;
+  std::unique_ptr<sim::SimKeyboard> keys_;
+  std::unique_ptr<sim::Conveyor> conveyor_;
+  std::unique_ptr<sim::Operator> operator_;
+  std::unique_ptr<SimExperiment> experiment_;
+  std::unique_ptr<sim::SimClock> clock_;
+  std::unique_ptr<sim::SimArm> follower_;
+  std::unique_ptr<sim::SimArm> leader_;
+  std::unique_ptr<sim::SimBase> base_;
+  std::unique_ptr<sim::LoopbackLink> link_;
+  std::unique_ptr<exec::TelemetryRing> ring_;
+  std::unique_ptr<exec::CsvLogWriter> writer_;
+  std::unique_ptr<exec::TeleopSystem> system_;
+  std::unique_ptr<Executive> executive_;
+  hal::Nanoseconds deadline_ = 0;
+  std::chrono::steady_clock::time_point wall_start_{};
+  bool started_ = false;
+};
+
+/// The time limit used when options.time_limit is 0 [s].
+double defaultTimeLimit(Experiment experiment);
+
+}  // namespace teleloco::simrun

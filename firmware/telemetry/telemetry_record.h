@@ -1,0 +1,39 @@
+#pragma once
+/// @file telemetry_record.h
+/// One decimated sample of the loop, as it leaves through the SPSC ring: a POD of fixed arrays
+/// (no strings, no pointers), copied by value. The CSV writer turns it into one line.
+
+#include <array>
+#include <cstdint>
+
+#include "hal/time.h"
+
+namespace teleloco::exec {
+
+struct TelemetryRecord {
+  hal::Nanoseconds time = 0;           ///< the tick's clock time
+  std::uint8_t control_mode = 0;       ///< 0 locomotion, 1 manipulation
+  std::uint8_t motion_mode = 0;        ///< 0 translation, 1 rotation
+  std::uint8_t hqp_status = 0;         ///< hqp::Status
+  std::uint8_t holding = 0;            ///< 1: the follower holds its pose (safe state or not manipulating)
+  std::uint32_t faults = 0;            ///< the supervisor's fault bits
+  std::int32_t hqp_iterations = 0;
+  std::array<double, 3> base_twist{};  ///< commanded base twist after the limiter [m/s, rad/s]
+  std::array<double, 4> wheels{};      ///< commanded wheel speeds [rad/s]
+  std::array<double, 7> q{};           ///< follower joint positions [rad]
+  std::array<double, 7> qd_star{};     ///< HQP joint velocity command [rad/s]
+  std::array<double, 7> tau{};         ///< follower torque command [N·m]
+  std::array<double, 3> tip{};         ///< follower tip position, arm root frame [m]
+  std::array<double, 4> tip_quaternion{};  ///< (w, x, y, z), arm root frame
+  std::array<double, 3> reference{};   ///< tip reference position, arm root frame [m]
+  std::array<double, 3> base_pose{};   ///< odometry x, y [m], yaw [rad], world frame
+  double manipulability = 0.0;         ///< m(q)
+  double error_position = 0.0;         ///< |p_ref − p_tip| [m]
+  double error_rotation = 0.0;         ///< rotation angle from tip to reference [rad]
+  std::array<double, 3> objectives{};  ///< HQP objective per level
+  /// Simulation only: the world's ground truth (NaN on hardware).
+  std::array<double, 3> truth_tip{};   ///< follower tip position, world frame [m]
+  std::array<double, 3> truth_base{};  ///< base x, y [m], yaw [rad], world frame
+};
+
+}  // namespace teleloco::exec

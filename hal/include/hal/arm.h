@@ -1,0 +1,38 @@
+#pragma once
+/// @file arm.h
+/// A 7-DoF torque-controlled arm (FCI-like): the joint state in, joint torques out. The leader
+/// and the follower arm use the same interface.
+
+#include <array>
+#include <cstdint>
+
+#include "hal/device.h"
+#include "hal/time.h"
+
+namespace teleloco::hal {
+
+inline constexpr int kArmJoints = 7;
+using JointArray = std::array<double, kArmJoints>;
+
+struct ArmState {
+  JointArray q{};             ///< joint positions [rad]
+  JointArray dq{};            ///< joint velocities [rad/s]
+  JointArray tau_measured{};  ///< measured joint torques [N·m]
+  Nanoseconds stamp = 0;      ///< when the state was sampled
+  std::uint64_t sequence = 0; ///< increases with every fresh state
+  std::uint32_t faults = kFaultNone;
+};
+
+struct ArmCommand {
+  JointArray tau{};           ///< desired joint torques, gravity included [N·m]
+  std::uint64_t sequence = 0; ///< the state sequence this command answers
+};
+
+class Arm : public Device {
+ public:
+  /// The latest state; kError if not active (state.faults then says why).
+  virtual Status read(ArmState& state) = 0;
+  virtual Status write(const ArmCommand& command) = 0;
+};
+
+}  // namespace teleloco::hal

@@ -1,0 +1,103 @@
+#pragma once
+// Fake HAL backends for the teleoperation system's tests: states the test sets, commands the
+// test reads back, and switches to make a device go stale or fail.
+
+#include "hal/arm.h"
+#include "hal/base.h"
+#include "hal/clock.h"
+#include "hal/keyboard.h"
+#include "hal/mouse.h"
+
+namespace teleloco::test {
+
+template <class Interface>
+class FakeDevice : public Interface {
+ public:
+  const char* name() const override { return "fake"; }
+  hal::Status configure() override { return lifecycle_.configure(); }
+  hal::Status activate() override { return fail_activate ? hal::Status::kError : lifecycle_.activate(); }
+  hal::Status deactivate() override { return lifecycle_.deactivate(); }
+  void onError() override { lifecycle_.fault(); }
+  hal::DeviceState state() const override { return lifecycle_.state(); }
+  bool fail_activate = false;
+
+ protected:
+  hal::Lifecycle lifecycle_;
+};
+
+class FakeClock final : public hal::Clock {
+ public:
+  hal::Nanoseconds now() const override { return now_; }
+  void sleepUntil(hal::Nanoseconds t) override { if (t > now_) now_ = t; }
+  hal::Nanoseconds now_ = 0;
+};
+
+class FakeArm final : public FakeDevice<hal::Arm> {
+ public:
+  explicit FakeArm(const hal::Clock& clock) : clock_(clock) {}
+  hal::Status read(hal::ArmState& s) override {
+    if (!lifecycle_.active()) return hal::Status::kError;
+    s = state;
+    s.stamp = frozen ? frozen_stamp : clock_.now();
+    if (!frozen) ++sequence;
+    s.sequence = sequence;
+    return hal::Status::kOk;
+  }
+  hal::Status write(const hal::ArmCommand& c) override {
+    if (!lifecycle_.active()) return hal::Status::kError;
+    command = c;
+    ++writes;
+    return hal::Status::kOk;
+  }
+  hal::ArmState state{};
+  hal::ArmCommand command{};
+  bool frozen = false;  // the state stops updating (a stale driver)
+  hal::Nanoseconds frozen_stamp = 0;
+  std::uint64_t sequence = 0;
+  int writes = 0;
+
+ private:
+  const hal::Clock& clock_;
+};
+
+class FakeBase final : public FakeDevice<hal::Base> {
+ public:
+  explicit FakeBase(const hal::Clock& clock) : clock_(clock) {}
+  hal::Status read(hal::BaseState& s) override {
+    if (!lifecycle_.active()) return hal::Status::kError;
+    s.wheel_velocity = command.wheel_velocity;  // an ideal drive
+    s.stamp = clock_.now();
+    return hal::Status::kOk;
+  }
+  hal::Status write(const hal::BaseCommand& c) override {
+    if (!lifecycle_.active()) return hal::Status::kError;
+    command = c;
+    return hal::Status::kOk;
+  }
+  hal::BaseCommand command{};
+
+ private:
+  const hal::Clock& clock_;
+};
+
+class FakeMouse final : public FakeDevice<hal::Mouse> {
+ public:
+  hal::Status read(hal::MouseState& s) override {
+    if (!lifecycle_.active()) return hal::Status::kError;
+    s = state;
+    return hal::Status::kOk;
+  }
+  hal::MouseState state{};
+};
+
+class FakeKeyboard final : public FakeDevice<hal::Keyboard> {
+ public:
+  hal::Status read(hal::KeyState& s) override {
+    if (!lifecycle_.active()) return hal::Status::kError;
+    s = state;
+    return hal::Status::kOk;
+  }
+  hal::KeyState state{};
+};
+
+}  // namespace teleloco::test
