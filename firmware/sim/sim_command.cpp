@@ -74,6 +74,7 @@ Subcommand addSimCommand(CLI::App& parent) {
       ->check(CLI::Range(0.0, 3600.0));
   app->add_option("--link-latency", o.link_latency, "leader→follower link latency [ticks]")
       ->check(CLI::Range(0, 31));
+  app->add_flag("--realtime", o.realtime, "pace the run to the wall clock (1 simulated s per s)");
   app->add_flag("!--no-plots", arguments->plots, "skip the gnuplot figures");
   return {app, [arguments] { return runSim(*arguments); }};
 }

@@ -102,6 +102,11 @@ SimRun::SimRun(const SimOptions& options) : options_(options) {
                                                 *conveyor_, *operator_, mouse_.get(), keys_.get(),
                                                 limit);
   clock_ = std::make_unique<sim::SimClock>(*experiment_);
+  executive_clock_ = clock_.get();
+  if (options.realtime) {
+    paced_clock_ = std::make_unique<sim::PacedClock>(*clock_, wall_clock_);
+    executive_clock_ = paced_clock_.get();
+  }
   follower_ = std::make_unique<sim::SimArm>(*world_, sim::ArmSide::kFollower, *clock_);
   if (arm) leader_ = std::make_unique<sim::SimArm>(*world_, sim::ArmSide::kLeader, *clock_);
   base_ = std::make_unique<sim::SimBase>(*world_, *clock_);
@@ -111,13 +116,14 @@ SimRun::SimRun(const SimOptions& options) : options_(options) {
     writer_ = std::make_unique<exec::CsvLogWriter>(logPath(), *ring_);
     exec::TeleopDevices devices{*follower_, *base_, *link_, mouse_.get(), keys_.get(), leader_.get()};
     system_ = std::make_unique<exec::TeleopSystem>(*model_, settings, devices, *ring_, experiment_.get());
-    executive_ = std::make_unique<Executive>(*clock_, *system_, exec::TeleopSystem::frameTable(),
+    executive_ = std::make_unique<Executive>(*executive_clock_, *system_, exec::TeleopSystem::frameTable(),
                                              hal::kMillisecond, &hal::monotonicNow);
   } catch (const std::exception& e) {
     throw StartupError(e.what(), kExitBadInput);
   }
-  // Lockstep: waiting for the log writer costs no simulated time, so no record is dropped.
-  system_->setWaitForTelemetry(true);
+  // Lockstep: waiting for the log writer costs no simulated time, so no record is dropped. Paced
+  // to the wall clock, the loop must never wait on the writer: a full ring drops (and counts).
+  system_->setWaitForTelemetry(!options.realtime);
 }
 
 SimRun::~SimRun() {
@@ -131,7 +137,8 @@ void SimRun::start() {
     throw StartupError(e.what(), kExitBadInput);
   }
   writer_->start();
-  deadline_ = clock_->now();
+  if (paced_clock_) paced_clock_->anchor();
+  deadline_ = executive_clock_->now();
   wall_start_ = std::chrono::steady_clock::now();
   started_ = true;
 }
@@ -140,7 +147,7 @@ void SimRun::tickOnce() {
   executive_->tick();
   deadline_ += hal::kMillisecond;
   system_->idle();
-  clock_->sleepUntil(deadline_);
+  executive_clock_->sleepUntil(deadline_);
 }
 
 SimSummary SimRun::runToEnd() {

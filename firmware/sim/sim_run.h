@@ -19,7 +19,9 @@
 #include "firmware/teleop/teleop_system.h"
 #include "sim_hal/devices/loopback_link.h"
 #include "sim_hal/devices/sim_arm.h"
+#include "sim_hal/devices/paced_clock.h"
 #include "sim_hal/devices/sim_base.h"
+#include "hal/linux/realtime_clock.h"
 
 namespace teleloco::simrun {
 
@@ -33,6 +35,7 @@ struct SimOptions {
   std::string stack_config;              ///< the follower's HQP stack (YAML)
   double time_limit = 0.0;               ///< [s]; 0: the experiment's own (240 s / 62 s)
   int link_latency = 1;                  ///< leader → follower link latency [ticks]
+  bool realtime = false;                 ///< pace the run to the wall clock (1 s per s)
 };
 
 class StartupError : public std::runtime_error {
@@ -73,7 +76,8 @@ class SimRun {
   const exec::TeleopSystem& system() const { return *system_; }
   const Executive& executive() const { return *executive_; }
   Executive& executive() { return *executive_; }
-  sim::SimClock& clock() { return *clock_; }
+  /// The executive's clock: the lockstep clock, or the paced one with options.realtime.
+  hal::Clock& clock() { return *executive_clock_; }
   std::string logPath() const { return options_.out + "/log.csv"; }
 
  private:
@@ -87,6 +91,9 @@ class SimRun {
   std::unique_ptr<sim::Operator> operator_;
   std::unique_ptr<SimExperiment> experiment_;
   std::unique_ptr<sim::SimClock> clock_;
+  hal::RealTimeClock wall_clock_;
+  std::unique_ptr<sim::PacedClock> paced_clock_;
+  hal::Clock* executive_clock_ = nullptr;
   std::unique_ptr<sim::SimArm> follower_;
   std::unique_ptr<sim::SimArm> leader_;
   std::unique_ptr<sim::SimBase> base_;

@@ -39,6 +39,12 @@ struct DeviceKnowledge {
   HandleVelocityPlanner handle_planner;
   Mat3 alignment = Mat3::Identity();  ///< leader root frame → W increments (eq. 4)
   double scale = 1.0;
+  /// How far the leader's handle trails the hand that pulls it in manipulation [s]: the handle
+  /// is the leader's inertia and joint damping, gravity-compensated only, on the end of the
+  /// hand's compliant grasp (OperatorSettings::hand_stiffness, hand_damping). It is not zero:
+  /// in the ODE world the handle trails the hand by 65–72 ms through a dip (z), 20–40 ms
+  /// laterally; a trained user has felt it, as a mouse user knows its filter's lag.
+  double handle_lag = 0.065;
 };
 
 class Operator {

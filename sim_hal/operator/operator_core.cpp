@@ -68,7 +68,7 @@ void OperatorCore::begin(TaskSpace space) {
 }
 
 double OperatorCore::deviceLag() const {
-  if (kind_ == InterfaceKind::kArm) return 0.0;
+  if (kind_ == InterfaceKind::kArm) return device_.handle_lag;
   return (0.5 * (device_.mouse_axes.window - 1) + 1.0) / kMouseSampleRate;
 }
 

@@ -41,7 +41,8 @@ class OperatorCore {
   bool busy() const { return now_ < busy_until_; }
 
   /// The lag a trained user expects of its device between hand and reference [s]: the mouse's
-  /// moving average (half its window at the 50 Hz sampling, plus a sample); none for the arm.
+  /// moving average (half its window at the 50 Hz sampling, plus a sample); the leader's handle
+  /// behind the hand that pulls it (DeviceKnowledge::handle_lag) for the arm.
   double deviceLag() const;
   double now() const { return now_; }
   const Percept& percept() const { return percept_; }
@@ -52,11 +53,14 @@ class OperatorCore {
   TaskSpace space() const { return space_; }
   bool active() const { return active_; }
   const Vec3& correction() const { return correction_; }
+  /// The goal the plan's current position stands for: the plan less the aim-off it carries.
+  /// moveTo() adds the correction to every goal, so a goal derived from the plan (straight down
+  /// from here, back up) must start from this, or the aim-off is counted twice.
+  Vec3 intended() const { return plan().position() - correction_; }
   /// The delay-matched mismatch between the plan and the perceived state at the last look.
   const Vec3& seenOffset() const { return seen_offset_; }
   HumanNoise& noise() { return noise_; }
   const OperatorSettings& settings() const { return settings_; }
-  const ArmAdapter& armAdapter() const { return arm_; }  // TEMP-TRACE
   const DeviceKnowledge& device() const { return device_; }
   InterfaceKind kind() const { return kind_; }
 

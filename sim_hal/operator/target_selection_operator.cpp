@@ -3,8 +3,6 @@
 // dip to touch it as it passes, lift, choose the next.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "sim_hal/operator/operator.h"
 #include "sim_hal/operator/operator_core.h"
@@ -32,27 +30,7 @@ class TargetSelectionOperator final : public Operator {
     if (look) decide();
     // The dip is timed in anticipation, not at the next look.
     if (phase_ == Phase::kMove && core_.now() >= dip_start_) startDip();
-    const OperatorAction& a = core_.actuate(truth);
-    trace(truth);  // TEMP-TRACE
-    return a;
-  }
-  void trace(const WorldTruth& truth) {  // TEMP-TRACE
-    static FILE* f = std::getenv("TELELOCO_OP_TRACE") ? std::fopen(std::getenv("TELELOCO_OP_TRACE"), "w") : nullptr;
-    if (!f) return;
-    static long n = 0;
-    if (n++ % 5) return;
-    const Vec3 pp = core_.plan().position();
-    const Vec3 pv = core_.plan().velocity();
-    const Vec3 hp = core_.armAdapter().hand().p;
-    const Vec3 hd = truth.handle.p;
-    const Eigen::AngleAxisd tilt(core_.armAdapter().hand().R * truth.handle.R.transpose());
-    const Vec3 tp = truth.follower_tip.p;
-    const Vec3 aim = predicted(target_, touch_time_);
-    const Vec3 tv = truth.follower_tip_twist.head<3>();
-    std::fprintf(f, "%.3f %d %d %.5f %.5f %.5f %.4f %.4f %.4f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.5f %.3f %.3f %.5f %.5f %.5f %.5f %.4f %.4f %.4f\n",
-                 truth.time, static_cast<int>(phase_), static_cast<int>(target_), pp.x(), pp.y(), pp.z(), pv.x(), pv.y(), pv.z(),
-                 hp.x(), hp.y(), hp.z(), hd.x(), hd.y(), hd.z(), tp.x(), tp.y(), tp.z(), aim.x(), aim.y(), aim.z(),
-                 touch_time_, dip_start_, tilt.angle(), core_.correction().x(), core_.correction().y(), core_.correction().z(), tv.x(), tv.y(), tv.z());
+    return core_.actuate(truth);
   }
   bool finished() const override { return phase_ == Phase::kDone; }
 
@@ -206,20 +184,17 @@ class TargetSelectionOperator final : public Operator {
     core_.moveTo(over);
   }
 
-  /// Where the operator means the tip to be now: the plan less the aim-off it carries (moveTo
-  /// adds the correction to every goal, so a goal taken from the plan must not include it).
-  Vec3 intended() const { return core_.plan().position() - core_.correction(); }
-
   void startDip() {
-    // Down onto where the chosen target will be, not wherever the lateral sub-movement has got.
-    Vec3 at = intended();
+    // Straight down from where the hand means to be (taking plan().position() as the goal would
+    // add the aim-off a second time: the dip landed off by twice the correction).
+    Vec3 at = core_.intended();
     at.z() = surface() + core_.settings().dip_height;
     core_.moveTo(at);
     phase_ = Phase::kDip;
   }
 
   void lift() {
-    const Vec3 p = intended();
+    const Vec3 p = core_.intended();
     core_.moveTo(Vec3(p.x(), p.y(), hoverZ()));
     phase_ = Phase::kLift;
   }

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "firmware/executive/executive.h"
+#include "hal/linux/realtime_clock.h"
 #include "tests/support/alloc_guard.h"
 
 namespace teleloco::exec {
@@ -120,6 +121,19 @@ TEST(Executive, TickAllocatesNothing) {
   executive.run(10'000);
   EXPECT_EQ(guard.count(), 0u);
   EXPECT_GT(system.sum, 0.0);
+}
+
+TEST(RealTimeClock, SleepsUntilAnAbsoluteDeadline) {
+  hal::RealTimeClock clock;
+  hal::Nanoseconds deadline = clock.now();
+  for (int i = 0; i < 20; ++i) {
+    deadline += hal::kMillisecond;
+    clock.sleepUntil(deadline);
+    EXPECT_GE(clock.now(), deadline);
+  }
+  const hal::Nanoseconds past = clock.now() - hal::kSecond;
+  clock.sleepUntil(past);  // returns at once
+  EXPECT_GE(clock.now(), past);
 }
 
 TEST(TaskTiming, QuantileBoundFindsTheBucket) {

@@ -113,6 +113,21 @@ TEST(TargetSelection, CompletesTheMinuteWithBothInterfaces) {
   }
 }
 
+// The same executive on a real-time clock: paced to the wall clock, a run cannot be faster
+// than real time (absolute deadlines), and it still completes its ticks.
+TEST(SimRun, PacedToTheWallClockTheSameCodeRunsInRealTime) {
+  simrun::SimOptions o = simOptions(Experiment::kTargetSelection, Interface::kMouse, true, 1, "paced");
+  o.realtime = true;
+  o.time_limit = 0.3;
+  simrun::SimRun run(o);
+  run.start();
+  const simrun::SimSummary s = run.runToEnd();
+  EXPECT_NEAR(s.sim_seconds, 0.3, 1e-9);
+  EXPECT_GE(s.wall_seconds, 0.299);
+  EXPECT_EQ(s.ticks, 301u);  // at 0, 1, …, 300 ms
+  EXPECT_EQ(run.system().faults(), 0u);
+}
+
 TEST(SimRun, BadStartUpInputIsAClearErrorBeforeAnythingRuns) {
   simrun::SimOptions o = simOptions(Experiment::kPathTracking, Interface::kArm, true, 1, "bad");
   o.urdf = "/nonexistent/panda.urdf";

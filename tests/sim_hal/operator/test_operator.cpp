@@ -5,6 +5,7 @@
 #include "kinematic_standin.h"
 #include "sim_hal/operator/actuation.h"
 #include "sim_hal/operator/operator.h"
+#include "sim_hal/operator/operator_core.h"
 #include "tests/support/alloc_guard.h"
 
 namespace teleloco::sim {
@@ -162,6 +163,63 @@ TEST(ArmOperator, PushesTheHandleOffThePivotToDrive) {
   const Vec3 off = rig.truth().leader_root.R.transpose() * (rig.truth().handle.p - pivot);
   EXPECT_GT(off.x(), device.handle_planner.dead_zone.x());
   EXPECT_GT(rig.truth().base_pose.x() - layout.base_start.x(), 0.2);
+}
+
+TEST(OperatorCore, GoalsFromThePlanCarryTheAimOffOnce) {
+  // A position device whose tip sits a constant offset off the hand's plan (a mapping error):
+  // the operator's visual correction converges to that offset, and every moveTo() goal is aimed
+  // off by it. A goal derived from the plan itself (the target-selection dip straight down, the
+  // lift) must start from intended(), or it is aimed off twice.
+  OperatorSettings s;
+  s.motion_noise_gain = 0.0;
+  s.motion_noise_floor = 0.0;
+  s.perception_noise = 0.0;
+  s.tremor_amplitude = 0.0;
+  const DeviceKnowledge device;
+  OperatorCore core(InterfaceKind::kArm, s, device, targetSelectionLayout());
+  const Vec3 offset(0.02, -0.015, 0.005);  // plan − tip
+  const Vec3 start(0.7, 0.1, 0.63);
+  const Vec3 goal(0.72, 0.05, 0.63);
+  WorldTruth truth;
+  truth.follower_tip.p = start;
+  bool begun = false;
+  auto tick = [&](double t, bool move, const Vec3& target) {
+    truth.time = t;
+    if (begun) truth.follower_tip.p = core.plan().position() - offset;
+    if (core.perceive(truth)) {
+      if (!begun) {
+        core.begin(TaskSpace::kTip);
+        begun = true;
+      } else if (move) {
+        core.moveTo(target);
+      }
+    }
+    core.actuate(truth);
+  };
+  int k = 0;
+  for (; k < 6000; ++k) tick(1e-3 * k, true, goal);
+  EXPECT_LT((core.correction() - offset).norm(), 1e-3);
+  EXPECT_LT((core.plan().position() - (goal + offset)).norm(), 2e-3);
+  EXPECT_LT((core.intended() - goal).norm(), 2e-3);
+  // Dip straight down from where the hand means to be: x, y stay at goal + offset.
+  const Vec3 down = core.intended() - Vec3(0.0, 0.0, 0.04);
+  core.moveTo(down);
+  for (const int end = k + 1500; k < end; ++k) tick(1e-3 * k, false, down);
+  EXPECT_LT((core.plan().position() - (down + core.correction())).norm(), 2e-3);
+  EXPECT_LT((core.plan().position().head<2>() - (goal + offset).head<2>()).norm(), 2e-3);
+}
+
+TEST(OperatorCore, EachDeviceHasItsLag) {
+  // The handle trails the hand that pulls it (leader inertia and joint damping behind a
+  // compliant grasp); the mouse's moving average delays its rate.
+  const DeviceKnowledge device;
+  const SceneLayout layout = targetSelectionLayout();
+  const OperatorCore arm(InterfaceKind::kArm, OperatorSettings{}, device, layout);
+  const OperatorCore mouse(InterfaceKind::kMouse, OperatorSettings{}, device, layout);
+  EXPECT_GT(arm.deviceLag(), 0.0);
+  EXPECT_DOUBLE_EQ(arm.deviceLag(), device.handle_lag);
+  EXPECT_DOUBLE_EQ(mouse.deviceLag(),
+                   (0.5 * (device.mouse_axes.window - 1) + 1.0) / kMouseSampleRate);
 }
 
 TEST(Operator, ActIsAllocationFree) {
