@@ -74,8 +74,10 @@ TEST(SimRun, TheTickAllocatesNothingOverAWholeExperiment) {
 
 constexpr std::uint64_t kSeeds[] = {1, 2, 3};
 
-TEST(PathTracking, CompletesWithBothInterfaces) {
+// One test, so that ctest's one-process-per-test runs each of the nine experiments once.
+TEST(PathTracking, CompletesAndTheArmBeatsTheMouseAndEq15RaisesManipulability) {
   for (std::uint64_t seed : kSeeds) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
     for (Interface interface : {Interface::kArm, Interface::kMouse}) {
       const nlohmann::json& j = cachedRun(Experiment::kPathTracking, interface, true, seed);
       const nlohmann::json& m = j["metrics"];
@@ -84,23 +86,15 @@ TEST(PathTracking, CompletesWithBothInterfaces) {
       EXPECT_EQ(j["faults"].get<int>(), 0);
       EXPECT_EQ(j["dropped_records"].get<int>(), 0);
     }
-  }
-}
-
-TEST(PathTracking, TheArmIsMoreAccurateAndFasterThanTheMouse) {
-  for (std::uint64_t seed : kSeeds) {
+    // Table II: the arm tracks more accurately and finishes sooner than the 3D mouse ...
     const nlohmann::json& arm = cachedRun(Experiment::kPathTracking, Interface::kArm, true, seed)["metrics"];
     const nlohmann::json& mouse = cachedRun(Experiment::kPathTracking, Interface::kMouse, true, seed)["metrics"];
-    EXPECT_LT(arm["e_rms"].get<double>(), mouse["e_rms"].get<double>()) << "seed " << seed;
-    EXPECT_LT(arm["t_task"].get<double>(), mouse["t_task"].get<double>()) << "seed " << seed;
-  }
-}
-
-TEST(PathTracking, TheManipulabilityTaskRaisesMeanManipulability) {
-  for (std::uint64_t seed : kSeeds) {
-    const double on = cachedRun(Experiment::kPathTracking, Interface::kArm, true, seed)["metrics"]["mu_m"];
-    const double off = cachedRun(Experiment::kPathTracking, Interface::kArm, false, seed)["metrics"]["mu_m"];
-    EXPECT_GT(on, off) << "seed " << seed;
+    EXPECT_LT(arm["e_rms"].get<double>(), mouse["e_rms"].get<double>());
+    EXPECT_LT(arm["t_task"].get<double>(), mouse["t_task"].get<double>());
+    // ... and the manipulability task (eq. 15) raises the mean manipulability.
+    const nlohmann::json& off = cachedRun(Experiment::kPathTracking, Interface::kArm, false, seed)["metrics"];
+    EXPECT_TRUE(off["completed"].get<bool>());
+    EXPECT_GT(arm["mu_m"].get<double>(), off["mu_m"].get<double>());
   }
 }
 
