@@ -41,8 +41,10 @@ void SimExperiment::step() {
 void SimExperiment::act() {
   const sim::OperatorAction& action = operator_.act(world_.truth());
   if (mouse_) mouse_->set(action.mouse_axes, action.mouse_buttons, now_);
-  if (keys_) keys_->set(action.keys_held, now_);
-  if (keys_) world_.setHandWrench(action.hand_wrench);  // the arm interface's hand
+  if (keys_) {  // the arm interface: keys and the hand on the leader's handle
+    keys_->set(action.keys_held, now_);
+    world_.setHandWrench(action.hand_wrench);
+  }
 }
 
 void SimExperiment::observe() {

@@ -138,16 +138,8 @@ void SimRun::start() {
   }
   writer_->start();
   if (paced_clock_) paced_clock_->anchor();
-  deadline_ = executive_clock_->now();
   wall_start_ = std::chrono::steady_clock::now();
   started_ = true;
-}
-
-void SimRun::tickOnce() {
-  executive_->tick();
-  deadline_ += hal::kMillisecond;
-  system_->idle();
-  executive_clock_->sleepUntil(deadline_);
 }
 
 SimSummary SimRun::runToEnd() {

@@ -64,8 +64,6 @@ class SimRun {
 
   /// Starts the devices, the controllers and the log writer.
   void start();
-  /// One tick of the executive, then the lockstep sleep to the next deadline (for tests).
-  void tickOnce();
   /// Runs to the end (the referee is done, or the time limit), stops and flushes the log.
   SimSummary runToEnd();
 
@@ -74,6 +72,7 @@ class SimRun {
   const sim::SceneLayout& layout() const { return layout_; }
   const SimExperiment& experiment() const { return *experiment_; }
   const exec::TeleopSystem& system() const { return *system_; }
+  exec::TeleopSystem& system() { return *system_; }
   const Executive& executive() const { return *executive_; }
   Executive& executive() { return *executive_; }
   /// The executive's clock: the lockstep clock, or the paced one with options.realtime.
@@ -102,7 +101,6 @@ class SimRun {
   std::unique_ptr<exec::CsvLogWriter> writer_;
   std::unique_ptr<exec::TeleopSystem> system_;
   std::unique_ptr<Executive> executive_;
-  hal::Nanoseconds deadline_ = 0;
   std::chrono::steady_clock::time_point wall_start_{};
   bool started_ = false;
 };

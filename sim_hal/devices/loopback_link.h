@@ -10,18 +10,13 @@
 
 namespace teleloco::sim {
 
-class LoopbackLink final : public hal::LeaderFollowerLink {
+class LoopbackLink final : public hal::LifecycleDevice<hal::LeaderFollowerLink> {
  public:
   static constexpr int kMaxLatency = 32;
   /// latency: ticks between send and delivery, 0…kMaxLatency − 1.
   explicit LoopbackLink(int latency = 1) : latency_(latency < 0 ? 0 : (latency >= kMaxLatency ? kMaxLatency - 1 : latency)) {}
 
   const char* name() const override { return "loopback link"; }
-  hal::Status configure() override { return lifecycle_.configure(); }
-  hal::Status activate() override { return lifecycle_.activate(); }
-  hal::Status deactivate() override { return lifecycle_.deactivate(); }
-  void onError() override { lifecycle_.fault(); }
-  hal::DeviceState state() const override { return lifecycle_.state(); }
 
   hal::Status send(const hal::LinkMessage& message) override {
     if (!lifecycle_.active()) return hal::Status::kError;
@@ -48,7 +43,6 @@ class LoopbackLink final : public hal::LeaderFollowerLink {
   };
   int latency_;
   long long clock_ = 0;
-  hal::Lifecycle lifecycle_;
   std::array<Slot, kMaxLatency> slots_{};
 };
 

@@ -11,17 +11,14 @@ namespace teleloco::sim {
 
 enum class ArmSide : unsigned char { kFollower, kLeader };
 
-class SimArm final : public hal::Arm {
+class SimArm final : public hal::LifecycleDevice<hal::Arm> {
  public:
   SimArm(World& world, ArmSide side, const hal::Clock& clock)
       : world_(world), side_(side), clock_(clock) {}
 
   const char* name() const override { return side_ == ArmSide::kFollower ? "sim follower arm" : "sim leader arm"; }
-  hal::Status configure() override { return lifecycle_.configure(); }
-  hal::Status activate() override { return lifecycle_.activate(); }
-  hal::Status deactivate() override;
+  hal::Status deactivate() override;  // both also zero the torque
   void onError() override;
-  hal::DeviceState state() const override { return lifecycle_.state(); }
 
   hal::Status read(hal::ArmState& state) override;
   hal::Status write(const hal::ArmCommand& command) override;
@@ -32,7 +29,6 @@ class SimArm final : public hal::Arm {
   World& world_;
   ArmSide side_;
   const hal::Clock& clock_;
-  hal::Lifecycle lifecycle_;
   std::uint64_t sequence_ = 0;
 };
 

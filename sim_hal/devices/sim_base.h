@@ -8,13 +8,11 @@
 
 namespace teleloco::sim {
 
-class SimBase final : public hal::Base {
+class SimBase final : public hal::LifecycleDevice<hal::Base> {
  public:
   SimBase(World& world, const hal::Clock& clock) : world_(world), clock_(clock) {}
 
   const char* name() const override { return "sim mecanum base"; }
-  hal::Status configure() override { return lifecycle_.configure(); }
-  hal::Status activate() override { return lifecycle_.activate(); }
   hal::Status deactivate() override {
     world_.setWheelCommand(WheelSpeeds::Zero());
     return lifecycle_.deactivate();
@@ -23,7 +21,6 @@ class SimBase final : public hal::Base {
     world_.setWheelCommand(WheelSpeeds::Zero());
     lifecycle_.fault();
   }
-  hal::DeviceState state() const override { return lifecycle_.state(); }
 
   hal::Status read(hal::BaseState& state) override {
     if (!lifecycle_.active()) {
@@ -45,7 +42,6 @@ class SimBase final : public hal::Base {
  private:
   World& world_;
   const hal::Clock& clock_;
-  hal::Lifecycle lifecycle_;
 };
 
 }  // namespace teleloco::sim

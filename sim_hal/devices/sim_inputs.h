@@ -9,14 +9,9 @@
 
 namespace teleloco::sim {
 
-class SimMouse final : public hal::Mouse {
+class SimMouse final : public hal::LifecycleDevice<hal::Mouse> {
  public:
   const char* name() const override { return "sim 3D mouse"; }
-  hal::Status configure() override { return lifecycle_.configure(); }
-  hal::Status activate() override { return lifecycle_.activate(); }
-  hal::Status deactivate() override { return lifecycle_.deactivate(); }
-  void onError() override { lifecycle_.fault(); }
-  hal::DeviceState state() const override { return lifecycle_.state(); }
 
   /// The operator's hand: deflection per axis [counts] and buttons held, at time stamp.
   void set(const std::array<double, 6>& axes, const std::array<bool, 2>& buttons,
@@ -35,18 +30,12 @@ class SimMouse final : public hal::Mouse {
   }
 
  private:
-  hal::Lifecycle lifecycle_;
   hal::MouseState state_{};
 };
 
-class SimKeyboard final : public hal::Keyboard {
+class SimKeyboard final : public hal::LifecycleDevice<hal::Keyboard> {
  public:
   const char* name() const override { return "sim keyboard"; }
-  hal::Status configure() override { return lifecycle_.configure(); }
-  hal::Status activate() override { return lifecycle_.activate(); }
-  hal::Status deactivate() override { return lifecycle_.deactivate(); }
-  void onError() override { lifecycle_.fault(); }
-  hal::DeviceState state() const override { return lifecycle_.state(); }
 
   void set(std::uint8_t held, hal::Nanoseconds stamp) {
     state_.held = held;
@@ -62,7 +51,6 @@ class SimKeyboard final : public hal::Keyboard {
   }
 
  private:
-  hal::Lifecycle lifecycle_;
   hal::KeyState state_{};
 };
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/model/kinematics.h"
+
 namespace teleloco::sim {
 
 void toOde(const Mat3& R, dMatrix3 out) {
@@ -22,17 +24,13 @@ Mat3 fromOde(const dReal* R) {
 
 namespace {
 
-/// Link frames in W at q: our own small FK loop (Rodrigues through Eigen), kept apart from
-/// control/model/kinematics so the tests comparing the two are not circular.
+/// Link frames in W at q, from the model's own forward kinematics. Start-up only: the physics
+/// that moves the bodies afterwards is ODE's, so the tests comparing the two stay meaningful.
 std::array<Pose, kDof> linkFrames(const Model& model, const Pose& root, const VecN& q) {
+  Data data;
+  forwardKinematics(model, data, q);
   std::array<Pose, kDof> frames;
-  Pose parent = root;
-  for (std::size_t i = 0; i < kDof; ++i) {
-    const Pose joint = parent * model.parent_to_joint[i];
-    const Eigen::AngleAxisd turn(q(static_cast<Eigen::Index>(i)), model.axis[i].normalized());
-    frames[i] = Pose{joint.R * turn.toRotationMatrix(), joint.p};
-    parent = frames[i];
-  }
+  for (std::size_t i = 0; i < kDof; ++i) frames[i] = root * data.oMi[i];
   return frames;
 }
 
@@ -41,10 +39,11 @@ std::array<Pose, kDof> linkFrames(const Model& model, const Pose& root, const Ve
 void OdeArm::place(const Pose& root, const VecN& q, bool zero_velocity) {
   const std::array<Pose, kDof> frames = linkFrames(*model_, root, q);
   for (std::size_t i = 0; i < kDof; ++i) {
-    const Vec3 com = frames[i].act(model_->body[i].com);
+    const Pose& frame = frames[i];
+    const Vec3 com = frame.act(model_->body[i].com);
     dBodySetPosition(bodies_[i], com.x(), com.y(), com.z());
     dMatrix3 R;
-    toOde(frames[i].R, R);
+    toOde(frame.R, R);
     dBodySetRotation(bodies_[i], R);
     if (zero_velocity) {
       dBodySetLinearVel(bodies_[i], 0.0, 0.0, 0.0);

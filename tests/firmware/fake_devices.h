@@ -11,18 +11,13 @@
 namespace teleloco::test {
 
 template <class Interface>
-class FakeDevice : public Interface {
+class FakeDevice : public hal::LifecycleDevice<Interface> {
  public:
   const char* name() const override { return "fake"; }
-  hal::Status configure() override { return lifecycle_.configure(); }
-  hal::Status activate() override { return fail_activate ? hal::Status::kError : lifecycle_.activate(); }
-  hal::Status deactivate() override { return lifecycle_.deactivate(); }
-  void onError() override { lifecycle_.fault(); }
-  hal::DeviceState state() const override { return lifecycle_.state(); }
+  hal::Status activate() override {
+    return fail_activate ? hal::Status::kError : hal::LifecycleDevice<Interface>::activate();
+  }
   bool fail_activate = false;
-
- protected:
-  hal::Lifecycle lifecycle_;
 };
 
 class FakeClock final : public hal::Clock {

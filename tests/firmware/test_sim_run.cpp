@@ -62,7 +62,7 @@ TEST(SimRun, TheTickAllocatesNothingOverAWholeExperiment) {
         }
         ++ticks;
         deadline += hal::kMillisecond;
-        const_cast<exec::TeleopSystem&>(run.system()).idle();
+        run.system().idle();
         run.clock().sleepUntil(deadline);
       }
       EXPECT_EQ(allocations, 0u) << simrun::toString(experiment) << " / " << simrun::toString(interface);

@@ -44,12 +44,11 @@ class TeleopSystemTest : public ::testing::Test {
     return system;
   }
 
-  void tick(TeleopSystem& system, Executive<TeleopSystem, TeleopSystem::kTasks>& executive) {
+  void tick(Executive<TeleopSystem, TeleopSystem::kTasks>& executive) {
     executive.tick();
     clock_.now_ += hal::kMillisecond;
     TelemetryRecord r;
     while (ring_->pop(r)) last_record_ = r;
-    (void)system;
   }
 
   Model model_;
@@ -70,13 +69,13 @@ using Exec = Executive<TeleopSystem, TeleopSystem::kTasks>;
 TEST_F(TeleopSystemTest, StartsAnchoredTheFirstTorqueIsGravity) {
   auto system = make(OperatorInterface::kMouse);
   Exec executive(clock_, *system, TeleopSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
-  tick(*system, executive);
+  tick(executive);
   EXPECT_EQ(system->faults(), 0u);
   const VecN tau = Eigen::Map<const VecN>(follower_.command.tau.data());
   // No torque step at start: the command starts from the measured torque (gravity's here) and
   // moves at most the torque-rate limit times one tick (1000 N·m/s · 1 ms).
   EXPECT_LE((tau - gravity_).cwiseAbs().maxCoeff(), 1.0 + 1e-9);
-  for (int k = 0; k < 49; ++k) tick(*system, executive);
+  for (int k = 0; k < 49; ++k) tick(executive);
   EXPECT_EQ(follower_.writes, 50);
   EXPECT_EQ(system->faults(), 0u);
 }
@@ -85,7 +84,7 @@ TEST_F(TeleopSystemTest, MouseDrivesTheBaseInLocomotionAndTheButtonSwitchesMode)
   auto system = make(OperatorInterface::kMouse);
   Exec executive(clock_, *system, TeleopSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
   mouse_.state.axes[0] = 350.0;  // full forward
-  for (int k = 0; k < 1000; ++k) tick(*system, executive);
+  for (int k = 0; k < 1000; ++k) tick(executive);
   EXPECT_EQ(system->controlMode(), ControlMode::kLocomotion);
   // Forward: all four wheels turn forward at the limiter's speed.
   for (double w : base_.command.wheel_velocity) EXPECT_GT(w, 1.0);
@@ -93,18 +92,18 @@ TEST_F(TeleopSystemTest, MouseDrivesTheBaseInLocomotionAndTheButtonSwitchesMode)
 
   mouse_.state.axes[0] = 0.0;
   mouse_.state.buttons[0] = true;  // press ...
-  for (int k = 0; k < 100; ++k) tick(*system, executive);
+  for (int k = 0; k < 100; ++k) tick(executive);
   mouse_.state.buttons[0] = false;  // ... and release
-  for (int k = 0; k < 100; ++k) tick(*system, executive);
+  for (int k = 0; k < 100; ++k) tick(executive);
   EXPECT_EQ(system->controlMode(), ControlMode::kManipulation);
   EXPECT_EQ(last_record_.control_mode, 1);
 
   // In manipulation the base ramps to zero and a deflection moves the tip reference.
-  for (int k = 0; k < 2000; ++k) tick(*system, executive);
+  for (int k = 0; k < 2000; ++k) tick(executive);
   for (double w : base_.command.wheel_velocity) EXPECT_NEAR(w, 0.0, 1e-12);
   const double before = last_record_.reference[2];
   mouse_.state.axes[2] = 350.0;  // along the tip's own z axis
-  for (int k = 0; k < 500; ++k) tick(*system, executive);
+  for (int k = 0; k < 500; ++k) tick(executive);
   EXPECT_GT(std::abs(last_record_.reference[2] - before), 0.01);
   EXPECT_EQ(system->faults(), 0u);
 }
@@ -113,15 +112,15 @@ TEST_F(TeleopSystemTest, AStaleFollowerStateHoldsThePoseAndStopsTheBase) {
   auto system = make(OperatorInterface::kMouse);
   Exec executive(clock_, *system, TeleopSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
   mouse_.state.axes[1] = 350.0;  // drive sideways
-  for (int k = 0; k < 1000; ++k) tick(*system, executive);
+  for (int k = 0; k < 1000; ++k) tick(executive);
   ASSERT_GT(std::abs(base_.command.wheel_velocity[0]), 1.0);
   follower_.frozen = true;  // the driver stops delivering
   follower_.frozen_stamp = clock_.now();
-  tick(*system, executive);
+  tick(executive);
   EXPECT_NE(system->faults() & kFaultFollowerState, 0u);
   double previous = std::abs(base_.command.wheel_velocity[0]);
   for (int k = 0; k < 2000; ++k) {
-    tick(*system, executive);
+    tick(executive);
     const double now = std::abs(base_.command.wheel_velocity[0]);
     EXPECT_LE(now, previous + 1e-12);  // ramps down, never up
     previous = now;
@@ -134,10 +133,10 @@ TEST_F(TeleopSystemTest, AStaleFollowerStateHoldsThePoseAndStopsTheBase) {
 TEST_F(TeleopSystemTest, ALostLinkIsAFault) {
   auto system = make(OperatorInterface::kArm);
   Exec executive(clock_, *system, TeleopSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
-  for (int k = 0; k < 100; ++k) tick(*system, executive);
+  for (int k = 0; k < 100; ++k) tick(executive);
   EXPECT_EQ(system->faults(), 0u);
   link_.onError();  // the transport is gone: send and receive fail
-  for (int k = 0; k < 100; ++k) tick(*system, executive);
+  for (int k = 0; k < 100; ++k) tick(executive);
   EXPECT_NE(system->faults() & kFaultLink, 0u);
 }
 
@@ -162,9 +161,9 @@ TEST_F(TeleopSystemTest, TicksAllocateNothing) {
     auto system = make(interface);
     Exec executive(clock_, *system, TeleopSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
     mouse_.state.axes[0] = 200.0;
-    for (int k = 0; k < 100; ++k) tick(*system, executive);
+    for (int k = 0; k < 100; ++k) tick(executive);
     test::AllocationGuard guard;
-    for (int k = 0; k < 5000; ++k) tick(*system, executive);
+    for (int k = 0; k < 5000; ++k) tick(executive);
     EXPECT_EQ(guard.count(), 0u);
     system->stop();
   }

@@ -57,4 +57,19 @@ class Lifecycle {
   DeviceState state_ = DeviceState::kUnconfigured;
 };
 
+/// A backend's lifecycle, written once: Interface is the device kind (Arm, Base, Mouse, …); a
+/// backend adds its data path and overrides a transition only to make its outputs safe.
+template <class Interface>
+class LifecycleDevice : public Interface {
+ public:
+  Status configure() override { return lifecycle_.configure(); }
+  Status activate() override { return lifecycle_.activate(); }
+  Status deactivate() override { return lifecycle_.deactivate(); }
+  void onError() override { lifecycle_.fault(); }
+  DeviceState state() const override { return lifecycle_.state(); }
+
+ protected:
+  Lifecycle lifecycle_;
+};
+
 }  // namespace teleloco::hal
