@@ -6,7 +6,7 @@ dt: 0.001                                   # control period [s]
 qdd_max: [15, 7.5, 10, 12.5, 15, 20, 20]    # joint acceleration limits [rad/s^2]
 solver:
   max_iterations: 64                        # active-set iterations per solve, all levels
-  rank_tolerance: 1.0e-9                    # relative pivot below which a direction is dropped
+  rank_tolerance: 1.0e-9                    # pivot below which a direction is dropped (see README)
 levels:
   - damping: 0.0
     tasks:

@@ -12,6 +12,12 @@ target_link_options(teleloco_test_support INTERFACE
 target_compile_definitions(teleloco_test_support PUBLIC
   TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The recorded closed-loop HQP ticks shared by bench_hqp and test_hqp_replay.
+add_library(teleloco_hqp_scenarios STATIC support/hqp_scenarios.cpp)
+target_include_directories(teleloco_hqp_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(teleloco_hqp_scenarios PUBLIC teleloco_hqp teleloco_urdf PRIVATE teleloco_flags)
+target_compile_definitions(teleloco_hqp_scenarios PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # KDL (Debian's orocos-kdl and kdl-parser) as the independent reference; host builds only.
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(orocos_kdl REQUIRED)

@@ -27,7 +27,6 @@ class SmallQr {
     qr_ = a;
     const Index size = std::min(qr_.rows(), qr_.cols());
     for (Index j = 0; j < qr_.cols(); ++j) permutation_[static_cast<std::size_t>(j)] = static_cast<int>(j);
-    max_pivot_ = 0.0;
     for (Index k = 0; k < size; ++k) {
       pivot(k);
       reflect(k);
@@ -36,8 +35,6 @@ class SmallQr {
 
   Index rows() const { return qr_.rows(); }
   Index cols() const { return qr_.cols(); }
-  /// The largest |R_kk|, the scale for a relative rank threshold.
-  double maxPivot() const { return max_pivot_; }
   /// The number of leading |R_kk| above `threshold` (absolute): the numerical rank.
   Index rank(double threshold) const {
     const Index size = std::min(qr_.rows(), qr_.cols());
@@ -129,7 +126,6 @@ class SmallQr {
     }
     qr_(k, k) = beta;
     tau_[static_cast<std::size_t>(k)] = tau;
-    max_pivot_ = std::max(max_pivot_, std::abs(beta));
     for (Index j = k + 1; j < qr_.cols(); ++j) {
       auto column = qr_.col(j);
       reflectRows(k, column);
@@ -155,7 +151,6 @@ class SmallQr {
   Matrix qr_;
   std::array<double, MaxRows < MaxCols ? MaxRows : MaxCols> tau_{};
   std::array<int, MaxCols> permutation_{};
-  double max_pivot_ = 0.0;
 };
 
 }  // namespace teleloco::hqp

@@ -165,7 +165,11 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
         held_rows.resize(dz, h);
         for (int j = 0; j < h; ++j) held_rows.col(j) = Z_.row(held[static_cast<std::size_t>(j)]).transpose();
         held_qr.compute(held_rows);
-        held_rank = held_qr.rank(settings_.rank_tolerance * held_qr.maxPivot());
+        // Absolute, not relative to the largest pivot: Z_ is orthonormal, so a pivot is how far
+        // that held variable can still move per unit step. A variable the higher levels fix to
+        // 1e-16 must not take away a free direction (a relative test counts its lone row as
+        // rank 1); dropping it moves it by at most τ per unit step, which the clip absorbs.
+        held_rank = held_qr.rank(settings_.rank_tolerance);
         d = dz - held_rank;
         if (d > 0) {
           held_qr.complement(held_rank, free);

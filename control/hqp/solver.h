@@ -6,9 +6,9 @@
 ///
 /// Each level is a primal active-set method on the bounds, in the nullspace of the higher
 /// levels (an orthonormal basis, narrowed level by level): the iterate is always feasible, the
-/// objective never rises, rank is decided with a tolerance relative to each level's own scale
-/// (rank-revealing QR), and the iterations are capped for the whole solve. When
-/// the cap is hit the best feasible point found so far is returned with kIterationLimit. The
+/// objective never rises, rank is decided by pivoted QR with one tolerance on each matrix's
+/// own scale (see Settings), and the iterations are capped for the whole solve. When the cap
+/// is hit the best feasible point found so far is returned with kIterationLimit. The
 /// working set of each level is kept and seeds the next solve (warm start). No allocation, no
 /// exceptions.
 
@@ -33,7 +33,9 @@ const char* toString(Status status);
 
 struct Settings {
   int max_iterations = 64;      ///< active-set iterations for the whole solve (all levels)
-  double rank_tolerance = 1e-9; ///< relative to the largest pivot of each QR
+  /// Pivots below this count as zero: relative to a level's largest coefficient for its own
+  /// rows, absolute for the held bounds (rows of an orthonormal basis, scale 1).
+  double rank_tolerance = 1e-9;
 };
 
 template <int N>

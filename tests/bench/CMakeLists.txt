@@ -11,7 +11,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 
 add_executable(bench_hqp bench_hqp.cpp)
-target_link_libraries(bench_hqp PRIVATE teleloco_hqp teleloco_urdf benchmark::benchmark teleloco_flags)
+target_link_libraries(bench_hqp PRIVATE teleloco_hqp_scenarios benchmark::benchmark teleloco_flags)
 target_compile_definitions(bench_hqp PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The simulation's real-time factor and the executive's per-tick time (host only: ODE).

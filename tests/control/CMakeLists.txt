@@ -6,6 +6,9 @@ teleloco_add_test(test_hqp
   SOURCES hqp/test_kinematic_box.cpp hqp/test_tasks.cpp hqp/test_solver.cpp hqp/hqp_reference.cpp
           hqp/test_stack.cpp
   LIBS teleloco_hqp teleloco_urdf)
+teleloco_add_test(test_hqp_replay
+  SOURCES hqp/test_hqp_replay.cpp hqp/hqp_reference.cpp
+  LIBS teleloco_hqp_scenarios)
 if(TARGET teleloco_hqp_config)
   teleloco_add_test(test_hqp_config
     SOURCES hqp/test_stack_config.cpp

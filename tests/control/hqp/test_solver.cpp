@@ -59,6 +59,66 @@ struct Generator {
   }
 };
 
+/// The structure the Panda has near its symmetric poses: a higher level that fixes variable
+/// `held` exactly, or to `delta` (its rows mixed, so that no row is a unit vector), with a target
+/// beyond the variable's upper bound, so that the variable is held there; the lower levels then
+/// want to move along the higher level's nullspace, whose entries on `held` are `delta`. Every
+/// variable in use is left free to move (none pinned).
+Problem heldByAHigherLevel(Generator& g, int used, int held, double delta) {
+  Problem p = g.problem(used);
+  for (int i = 0; i < used; ++i) {
+    if (p.lower(i) == p.upper(i)) p.upper(i) = p.lower(i) + g.uniform(0.05, 0.5);  // unpin
+  }
+  const int extra = g.integer(0, used - 2);  // other directions the level fixes
+  Eigen::MatrixXd rows = Eigen::MatrixXd::Zero(1 + extra, kVars);
+  rows(0, held) = 1.0;
+  for (int j = 0; j < used; ++j) {
+    if (j != held) rows(0, j) = delta * g.uniform(-1, 1);
+  }
+  if (extra > 0) rows.block(1, 0, extra, used) = g.matrix(extra, used);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kVars, 1> target(1 + extra);
+  target(0) = p.upper(held) + g.uniform(0.1, 1.0);  // beyond the bound: held there
+  target.tail(extra) = 0.3 * g.matrix(extra, 1);
+  const Eigen::MatrixXd mix = g.matrix(1 + extra, 1 + extra) +
+                              3.0 * Eigen::MatrixXd::Identity(1 + extra, 1 + extra);
+  Problem out = p;
+  out.clearLevels();
+  EXPECT_TRUE(out.addTask(0, mix * rows, mix * target));
+  for (int k = 0; k < std::min(p.level_count, kMaxLevels - 1); ++k) {
+    const Level& level = p.levels[static_cast<std::size_t>(k)];
+    EXPECT_TRUE(out.addTask(k + 1, level.A, level.b));
+    out.levels[static_cast<std::size_t>(k + 1)].damping = level.damping;
+  }
+  return out;
+}
+
+/// The same through a general row: lo ≤ c x ≤ hi with c = e_held + delta·w, and a top level that
+/// pushes x_held (exactly) beyond hi, so that the row is held at hi and its slack is fixed by the
+/// levels above to within delta.
+ConstrainedProblem rowHeldByAHigherLevel(Generator& g, int used, int held, double delta) {
+  ConstrainedProblem cp;
+  cp.problem = heldByAHigherLevel(g, used, held, 0.0);
+  Problem& p = cp.problem;
+  p.upper(held) += 1.0;  // the row, not the bound, is what holds x_held
+  // Every slack in use (none pinned, for the reason given above): the other rows are loose.
+  cp.C.setZero(kMaxGeneralRows, kVars);
+  cp.C.block(1, 0, kMaxGeneralRows - 1, used) = g.matrix(kMaxGeneralRows - 1, used);
+  cp.lo.setConstant(kMaxGeneralRows, -100.0);
+  cp.hi.setConstant(kMaxGeneralRows, 100.0);
+  cp.C(0, held) = 1.0;
+  for (int j = 0; j < used; ++j) {
+    if (j != held) cp.C(0, j) = delta * g.uniform(-1, 1);
+  }
+  cp.lo(0) = p.lower(held);
+  cp.hi(0) = p.upper(held) - 1.0;
+  return cp;
+}
+
+double nearZero(Generator& g) {
+  static const double kDeltas[] = {0.0, 1e-14, 1e-15, 1e-16, 1e-17};
+  return kDeltas[g.integer(0, 4)];
+}
+
 /// General rows around a random point inside the bounds (so they can hold), some of them equalities.
 ConstrainedProblem withGeneralRows(Generator& g, const Problem& p, int used) {
   ConstrainedProblem cp;
@@ -128,6 +188,47 @@ TEST(HqpSolver, GeneralRowsAreHardForEveryLevel) {
     expectMatchesReference(cp, used, r, instance);
     const GeneralVector Cx = cp.C * r.x;
     ASSERT_TRUE(((Cx - cp.lo).array() >= -1e-9).all() && ((cp.hi - Cx).array() >= -1e-9).all());
+  }
+}
+
+TEST(HqpSolver, AVariableTheHigherLevelsFixAtItsBoundDoesNotBlockTheLowerLevels) {
+  // All seven variables in use: no pinned variable sits in the working set beside the held one
+  // (a pinned variable's row would give the held rows a scale of one, and hide a relative rule).
+  Generator g(8);
+  Solver solver;
+  for (int instance = 0; instance < 400; ++instance) {
+    const int used = kVars;
+    const Problem p = heldByAHigherLevel(g, used, g.integer(0, used - 1), nearZero(g));
+    solver.reset();
+    expectMatchesReference(p, used, solver.solve(p), instance);
+  }
+}
+
+TEST(HqpSolver, AGeneralRowTheHigherLevelsFixAtItsBoundDoesNotBlockTheLowerLevels) {
+  Generator g(9);
+  ConstrainedSolver solver;
+  for (int instance = 0; instance < 40; ++instance) {  // the reference is slow at 13 choices
+    const int used = kVars;
+    const ConstrainedProblem cp = rowHeldByAHigherLevel(g, used, g.integer(0, used - 1), nearZero(g));
+    solver.reset();
+    expectMatchesReference(cp, used, solver.solve(cp), instance);
+  }
+}
+
+TEST(HqpSolver, PruningDoesNotChangeTheReference) {
+  Generator g(10);
+  for (int instance = 0; instance < 300; ++instance) {
+    const int used = g.integer(1, 4);
+    const Problem p = instance % 2 ? g.problem(used)
+                                   : heldByAHigherLevel(g, std::max(2, used), 0, nearZero(g));
+    const int n = instance % 2 ? used : std::max(2, used);
+    const test::ReferenceSolution pruned = test::solveByEnumeration(p, n);
+    const test::ReferenceSolution all = test::solveByEnumeration(p, n, {1e-10, false});
+    ASSERT_EQ(pruned.feasible, all.feasible);
+    for (std::size_t k = 0; k < all.objectives.size(); ++k) {
+      ASSERT_NEAR(pruned.objectives[k], all.objectives[k], 1e-9 * std::max(1.0, all.objectives[k]))
+          << "instance " << instance << " level " << k;
+    }
   }
 }
 
