@@ -126,15 +126,6 @@ class LevelSearch {
     return true;
   }
 
-  bool withinBounds(const VectorXd& x) const {
-    if (((x - p_.lower).array() < -kFeasible).any() || ((p_.upper - x).array() < -kFeasible).any()) {
-      return false;
-    }
-    if (C_.rows() == 0) return true;
-    const VectorXd Cx = C_ * x;
-    return !(((Cx - lo_).array() < -kFeasible).any() || ((hi_ - Cx).array() < -kFeasible).any());
-  }
-
   // By how much x breaks choice j's bounds (a variable's box, a general row's lo/hi), signed:
   // negative below the lower one, positive above the upper one.
   double violation(std::size_t j, const VectorXd& x) const {
@@ -144,6 +135,14 @@ class LevelSearch {
     const double lo = is_variable ? p_.lower(i) : lo_(i - used_);
     const double hi = is_variable ? p_.upper(i) : hi_(i - used_);
     return v < lo ? v - lo : (v > hi ? v - hi : 0.0);
+  }
+
+  // Every bound and general row holds (the unused variables are pinned where they are put).
+  bool withinBounds(const VectorXd& x) const {
+    for (std::size_t j = 0; j < choices_.size(); ++j) {
+      if (std::abs(violation(j, x)) > kFeasible) return false;
+    }
+    return true;
   }
 
   // Depth-first over the open choices, `node` being the minimiser with every open choice free.

@@ -100,6 +100,10 @@ ConstrainedProblem rowHeldByAHigherLevel(Generator& g, int used, int held, doubl
   cp.problem = heldByAHigherLevel(g, used, held, 0.0);
   Problem& p = cp.problem;
   p.upper(held) += 1.0;  // the row, not the bound, is what holds x_held
+  // No variable at a bound beside it either: a held variable's row would set the scale too.
+  for (int i = 0; i < used; ++i) {
+    if (i != held) p.lower(i) = -10.0, p.upper(i) = 10.0;
+  }
   // Every slack in use (none pinned, for the reason given above): the other rows are loose.
   cp.C.setZero(kMaxGeneralRows, kVars);
   cp.C.block(1, 0, kMaxGeneralRows - 1, used) = g.matrix(kMaxGeneralRows - 1, used);
@@ -191,28 +195,29 @@ TEST(HqpSolver, GeneralRowsAreHardForEveryLevel) {
   }
 }
 
-TEST(HqpSolver, AVariableTheHigherLevelsFixAtItsBoundDoesNotBlockTheLowerLevels) {
-  // All seven variables in use: no pinned variable sits in the working set beside the held one
-  // (a pinned variable's row would give the held rows a scale of one, and hide a relative rule).
-  Generator g(8);
-  Solver solver;
-  for (int instance = 0; instance < 400; ++instance) {
-    const int used = kVars;
-    const Problem p = heldByAHigherLevel(g, used, g.integer(0, used - 1), nearZero(g));
+/// `instances` problems from make(g, held, delta), each solved cold and checked against the
+/// reference. All seven variables are in use: no pinned variable sits in the working set beside
+/// the held one (a pinned variable's row would give the held rows a scale of one, and hide a
+/// relative rank rule).
+template <typename SolverType, typename Make>
+void expectHeldStructureSolved(unsigned seed, int instances, Make make) {
+  Generator g(seed);
+  SolverType solver;
+  for (int instance = 0; instance < instances; ++instance) {
+    const auto p = make(g, kVars, g.integer(0, kVars - 1), nearZero(g));
     solver.reset();
-    expectMatchesReference(p, used, solver.solve(p), instance);
+    expectMatchesReference(p, kVars, solver.solve(p), instance);
   }
 }
 
+TEST(HqpSolver, AVariableTheHigherLevelsFixAtItsBoundDoesNotBlockTheLowerLevels) {
+  expectHeldStructureSolved<Solver>(8, 400, heldByAHigherLevel);
+}
+
 TEST(HqpSolver, AGeneralRowTheHigherLevelsFixAtItsBoundDoesNotBlockTheLowerLevels) {
-  Generator g(9);
-  ConstrainedSolver solver;
-  for (int instance = 0; instance < 40; ++instance) {  // the reference is slow at 13 choices
-    const int used = kVars;
-    const ConstrainedProblem cp = rowHeldByAHigherLevel(g, used, g.integer(0, used - 1), nearZero(g));
-    solver.reset();
-    expectMatchesReference(cp, used, solver.solve(cp), instance);
-  }
+  // Few instances: the reference enumerates 13 choices here (the old relative rule failed on 5
+  // of the first 7).
+  expectHeldStructureSolved<ConstrainedSolver>(9, 30, rowHeldByAHigherLevel);
 }
 
 TEST(HqpSolver, PruningDoesNotChangeTheReference) {
