@@ -18,6 +18,17 @@ target_include_directories(teleloco_hqp_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_hqp_scenarios PUBLIC teleloco_hqp teleloco_urdf PRIVATE teleloco_flags)
 target_compile_definitions(teleloco_hqp_scenarios PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The arm protocol's bench: the world's arm behind the arm server, the relay, a holding client
+# (shared by the driver's tests and its benchmark).
+if(NOT TELELOCO_CONTROL_ONLY)
+  find_package(Threads REQUIRED)
+  add_library(teleloco_arm_rig STATIC support/arm_rig.cpp)
+  target_include_directories(teleloco_arm_rig PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(teleloco_arm_rig PUBLIC teleloco_hal_linux teleloco_sim_devices teleloco_sim_network
+                        teleloco_urdf Threads::Threads PRIVATE teleloco_flags)
+  target_compile_definitions(teleloco_arm_rig PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 # KDL (Debian's orocos-kdl and kdl-parser) as the independent reference; host builds only.
 if(NOT CMAKE_CROSSCOMPILING)
   find_package(orocos_kdl REQUIRED)
@@ -32,16 +43,22 @@ if(NOT CMAKE_CROSSCOMPILING)
     ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY} PRIVATE teleloco_flags)
 endif()
 
-# teleloco_add_test(NAME SOURCES... [LIBS ...]): one gtest executable, discovered into ctest.
+# teleloco_add_test(NAME SOURCES... [LIBS ...] [PROPERTIES ...]): one gtest executable,
+# discovered into ctest; PROPERTIES go to every test it holds (e.g. RUN_SERIAL TRUE).
 function(teleloco_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE teleloco_test_support teleloco_flags ${ARG_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+  if(ARG_PROPERTIES)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${ARG_PROPERTIES})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(control)
 if(NOT TELELOCO_CONTROL_ONLY)
+  add_subdirectory(hal)
   add_subdirectory(sim_hal)
   add_subdirectory(firmware)
 endif()

@@ -32,6 +32,8 @@ void visitColumns(const TelemetryRecord& r, Visitor&& v) {
   v("error_position", -1, r.error_position);
   v("error_rotation", -1, r.error_rotation);
   group("objective", r.objectives);
+  v("arm_success_rate", -1, r.arm_success_rate);
+  v("arm_states_lost", -1, double(r.arm_states_lost));
   group("truth_tip", r.truth_tip);
   group("truth_base", r.truth_base);
 }

@@ -31,6 +31,8 @@ struct TelemetryRecord {
   double error_position = 0.0;         ///< |p_ref − p_tip| [m]
   double error_rotation = 0.0;         ///< rotation angle from tip to reference [rad]
   std::array<double, 3> objectives{};  ///< HQP objective per level
+  double arm_success_rate = 1.0;       ///< follower arm link: commands received of the last 100 [1]
+  std::uint64_t arm_states_lost = 0;   ///< follower arm link: states never received
   /// Simulation only: the world's ground truth (NaN on hardware).
   std::array<double, 3> truth_tip{};   ///< follower tip position, world frame [m]
   std::array<double, 3> truth_base{};  ///< base x, y [m], yaw [rad], world frame

@@ -92,7 +92,8 @@ void TeleopSystem::start() {
     const bool configured = device.state() == hal::DeviceState::kInactive ||
                             device.configure() == hal::Status::kOk;
     if (!configured || device.activate() != hal::Status::kOk) {
-      throw std::runtime_error(std::string(device.name()) + ": could not be configured and activated");
+      const std::string why = device.error();
+      throw std::runtime_error(why.empty() ? std::string(device.name()) + ": could not be configured and activated" : why);
     }
   };
   bringUp(devices_.follower);
@@ -296,6 +297,8 @@ void TeleopSystem::recordTelemetry(hal::Nanoseconds now) {
   r.error_position = (tip_reference_.pose.p - tip.p).norm();
   r.error_rotation = orientationError(tip_reference_.pose.R, tip.R).norm();
   for (std::size_t k = 0; k < r.objectives.size(); ++k) r.objectives[k] = result.objectives[k];
+  r.arm_success_rate = double(follower_state_.command_success_rate);
+  r.arm_states_lost = follower_state_.states_lost;
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   r.truth_tip.fill(kNaN);
   r.truth_base.fill(kNaN);

@@ -16,6 +16,10 @@ target_compile_definitions(bench_hqp PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOUR
 
 # The simulation's real-time factor and the executive's per-tick time (host only: ODE).
 if(NOT TELELOCO_CONTROL_ONLY)
+  # The arm protocol over loopback: the driver's per-tick cost and the round trip.
+  add_executable(bench_arm_link bench_arm_link.cpp)
+  target_link_libraries(bench_arm_link PRIVATE teleloco_arm_rig benchmark::benchmark
+                        teleloco_flags)
   add_executable(bench_sim bench_sim.cpp)
   target_link_libraries(bench_sim PRIVATE teleloco_sim_run benchmark::benchmark teleloco_flags)
   target_compile_definitions(bench_sim PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

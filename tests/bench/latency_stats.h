@@ -28,19 +28,8 @@ inline std::map<std::string, LatencySummary>& summaries() {
   return all;
 }
 
-/// Runs `call` once per benchmark iteration, timing each call; the summary is kept under label.
-template <typename Call>
-void timeEachCall(benchmark::State& state, const std::string& label, Call&& call) {
-  std::vector<double> ns;
-  ns.reserve(1 << 20);
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    call();
-    const auto t1 = std::chrono::steady_clock::now();
-    if (ns.size() < ns.capacity()) {
-      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
-    }
-  }
+/// Sorts per-call times [ns], sets the benchmark's counters and keeps the summary under label.
+inline void summarize(benchmark::State& state, const std::string& label, std::vector<double>& ns) {
   if (ns.empty()) return;
   std::sort(ns.begin(), ns.end());
   LatencySummary s;
@@ -52,6 +41,29 @@ void timeEachCall(benchmark::State& state, const std::string& label, Call&& call
   state.counters["p99_ns"] = s.p99_ns;
   state.counters["max_ns"] = s.max_ns;
   summaries()[label] = s;
+}
+
+/// Runs `call` once per benchmark iteration, timing each call; the summary is kept under label.
+/// `prepare` runs before each call, untimed.
+template <typename Prepare, typename Call>
+void timeEachCall(benchmark::State& state, const std::string& label, Prepare&& prepare, Call&& call) {
+  std::vector<double> ns;
+  ns.reserve(1 << 20);
+  for (auto _ : state) {
+    prepare();
+    const auto t0 = std::chrono::steady_clock::now();
+    call();
+    const auto t1 = std::chrono::steady_clock::now();
+    if (ns.size() < ns.capacity()) {
+      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+    }
+  }
+  summarize(state, label, ns);
+}
+
+template <typename Call>
+void timeEachCall(benchmark::State& state, const std::string& label, Call&& call) {
+  timeEachCall(state, label, [] {}, std::forward<Call>(call));
 }
 
 inline void printSummaryTable() {

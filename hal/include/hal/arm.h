@@ -21,6 +21,10 @@ struct ArmState {
   Nanoseconds stamp = 0;      ///< when the state was sampled
   std::uint64_t sequence = 0; ///< increases with every fresh state
   std::uint32_t faults = kFaultNone;
+  /// Link quality: the fraction of the last 100 commands the arm received in time (1 where
+  /// there is no link), and the states this side never saw.
+  float command_success_rate = 1.0f;
+  std::uint64_t states_lost = 0;
 };
 
 struct ArmCommand {

@@ -3,7 +3,10 @@
 /// The device lifecycle (ros2_control): configure (open, allocate) → activate → deactivate, and
 /// onError. read/write are valid only while active. Every transition reports success as a value.
 
+#include <array>
+#include <cstdarg>
 #include <cstdint>
+#include <cstdio>
 
 namespace teleloco::hal {
 
@@ -36,6 +39,8 @@ class Device {
   /// own safe output (zero torque/velocity) and kFault.
   virtual void onError() = 0;
   virtual DeviceState state() const = 0;
+  /// Why the last transition failed, naming the device, the step and the cause ("" if none).
+  virtual const char* error() const = 0;
 };
 
 /// A lifecycle state machine that backends embed, so that every device enforces the same order.
@@ -46,6 +51,8 @@ class Lifecycle {
   Status activate() { return move(DeviceState::kInactive, DeviceState::kActive); }
   Status deactivate() { return move(DeviceState::kActive, DeviceState::kInactive); }
   void fault() { state_ = DeviceState::kFault; }
+  /// A deliberate recovery (e.g. after a reflex was reset): kFault → kInactive.
+  Status recover() { return move(DeviceState::kFault, DeviceState::kInactive); }
   bool active() const { return state_ == DeviceState::kActive; }
 
  private:
@@ -67,9 +74,27 @@ class LifecycleDevice : public Interface {
   Status deactivate() override { return lifecycle_.deactivate(); }
   void onError() override { lifecycle_.fault(); }
   DeviceState state() const override { return lifecycle_.state(); }
+  const char* error() const override { return error_.data(); }
 
  protected:
+  /// Records "<name>: <step>: <cause>" as the error and returns kError; for transitions only.
+  [[gnu::format(printf, 3, 4)]] Status fail(const char* step, const char* cause_format, ...) {
+    int used = std::snprintf(error_.data(), error_.size(), "%s: %s: ", this->name(), step);
+    if (used < 0) used = 0;
+    if (static_cast<std::size_t>(used) < error_.size()) {
+      std::va_list args;
+      va_start(args, cause_format);
+      std::vsnprintf(error_.data() + used, error_.size() - static_cast<std::size_t>(used), cause_format, args);
+      va_end(args);
+    }
+    return Status::kError;
+  }
+  void clearError() { error_[0] = '\0'; }
+
   Lifecycle lifecycle_;
+
+ private:
+  std::array<char, 256> error_{};
 };
 
 }  // namespace teleloco::hal

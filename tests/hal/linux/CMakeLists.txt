@@ -1,0 +1,5 @@
+teleloco_add_test(test_arm_wire SOURCES test_arm_wire.cpp LIBS teleloco_wire)
+teleloco_add_test(test_udp_arm SOURCES test_udp_arm.cpp LIBS teleloco_arm_rig)
+# Real-time loopback runs of up to 10 s: alone, so that no other test steals their cores.
+teleloco_add_test(test_udp_arm_link SOURCES test_udp_arm_link.cpp LIBS teleloco_arm_rig
+                  PROPERTIES RUN_SERIAL TRUE)
