@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package teleloco needs: build tools, libraries, the test-only
-# references (KDL), the aarch64 cross toolchain with arm64 multiarch libraries, and qemu.
+# references (KDL), the aarch64 cross toolchain with arm64 multiarch libraries, qemu for it,
+# and the qemu system emulator with the tools of the hardware-in-the-loop guest.
 # Idempotent and non-interactive; runs 'apt-get update' once per call, and only when
 # something is missing.
 set -euo pipefail
@@ -12,6 +13,9 @@ host_packages=(
   libode-dev libevdev-dev gnuplot-nox
   liborocos-kdl-dev libkdl-parser-dev nlohmann-json3-dev
   g++-aarch64-linux-gnu qemu-user-static
+  # The HIL guest (toolchain/hil/guest.sh): qemu, its initramfs tools, and what the tests run
+  # inside it (the guest runs the host's own binaries, can-utils' candump among them).
+  qemu-system-x86 busybox-static xz-utils cpio kmod file iproute2 can-utils
 )
 # Only packages that Debian marks Multi-Arch: same can sit beside their amd64 twins
 # (libyaml-cpp-dev cannot: the cross build goes without the YAML loader).

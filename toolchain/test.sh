@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up the machine, then builds and runs every test: the optimised build, the sanitizer build
-# (ASan + UBSan) and the aarch64 cross build of control/ under qemu. Warnings are errors here.
+# (ASan + UBSan) and the aarch64 cross build of control/ under qemu, then the hardware-in-the-loop
+# tests of the optimised build in a qemu guest. Warnings are errors here.
 # Ends with a short run of the benchmarks, which print figures and never fail on them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +16,11 @@ for preset in default sanitize aarch64; do
   ctest --preset "${preset}" --timeout 600
 done
 rm -f build-*.log
+
+# The tests labelled 'hil' (excluded above) need CAN, uinput and netem in the kernel: they run
+# on build/default in a qemu guest with Debian's own kernel (docs/hil.md).
+echo "=== hil: the default build's hil tests in the qemu guest"
+bash toolchain/hil/run_hil_tests.sh
 
 echo "=== benchmarks (figures only)"
 for b in build/default/tests/bench/bench_*; do

@@ -34,6 +34,7 @@ void visitColumns(const TelemetryRecord& r, Visitor&& v) {
   group("objective", r.objectives);
   v("arm_success_rate", -1, r.arm_success_rate);
   v("arm_states_lost", -1, double(r.arm_states_lost));
+  v("base_drive_error", -1, r.base_drive_error);
   group("truth_tip", r.truth_tip);
   group("truth_base", r.truth_base);
 }

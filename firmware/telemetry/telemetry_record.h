@@ -33,6 +33,7 @@ struct TelemetryRecord {
   std::array<double, 3> objectives{};  ///< HQP objective per level
   double arm_success_rate = 1.0;       ///< follower arm link: commands received of the last 100 [1]
   std::uint64_t arm_states_lost = 0;   ///< follower arm link: states never received
+  std::uint16_t base_drive_error = 0;  ///< the error code a wheel drive reported (EMCY), 0: none
   /// Simulation only: the world's ground truth (NaN on hardware).
   std::array<double, 3> truth_tip{};   ///< follower tip position, world frame [m]
   std::array<double, 3> truth_base{};  ///< base x, y [m], yaw [rad], world frame

@@ -299,6 +299,7 @@ void TeleopSystem::recordTelemetry(hal::Nanoseconds now) {
   for (std::size_t k = 0; k < r.objectives.size(); ++k) r.objectives[k] = result.objectives[k];
   r.arm_success_rate = double(follower_state_.command_success_rate);
   r.arm_states_lost = follower_state_.states_lost;
+  r.base_drive_error = base_state_.drive_error;
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   r.truth_tip.fill(kNaN);
   r.truth_base.fill(kNaN);

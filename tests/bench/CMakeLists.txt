@@ -20,6 +20,10 @@ if(NOT TELELOCO_CONTROL_ONLY)
   add_executable(bench_arm_link bench_arm_link.cpp)
   target_link_libraries(bench_arm_link PRIVATE teleloco_arm_rig benchmark::benchmark
                         teleloco_flags)
+  # The CiA 402 base driver's per-cycle cost and the bus loads.
+  add_executable(bench_base_can bench_base_can.cpp)
+  target_link_libraries(bench_base_can PRIVATE teleloco_hal_linux teleloco_sim_devices benchmark::benchmark
+                        teleloco_flags)
   add_executable(bench_sim bench_sim.cpp)
   target_link_libraries(bench_sim PRIVATE teleloco_sim_run benchmark::benchmark teleloco_flags)
   target_compile_definitions(bench_sim PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

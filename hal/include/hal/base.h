@@ -18,6 +18,7 @@ struct BaseState {
   WheelArray wheel_velocity{};  ///< measured [rad/s]
   Nanoseconds stamp = 0;
   std::uint32_t faults = kFaultNone;
+  std::uint16_t drive_error = 0;  ///< the error code a drive reported (CiA 301 EMCY), 0: none
 };
 
 struct BaseCommand {

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Runs the tests labelled 'hil' (SocketCAN on vcan0, uinput, netem, veth) in the qemu guest of
+# toolchain/hil/guest.sh, on the host's own build/default (build it on the host first: the
+# guest runs the host's binaries through 9p and chroot). Exits with ctest's status.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+if [ ! -f build/default/CTestTestfile.cmake ]; then
+  echo "run_hil_tests.sh: build/default is not built" \
+    "(cmake --preset default && cmake --build --preset default)" >&2
+  exit 1
+fi
+# '^hil$': ctest's -L is a regular expression, and only this label is meant; no test is an error.
+exec bash toolchain/hil/guest.sh \
+  ctest --test-dir build/default -L '^hil$' --no-tests=error --output-on-failure --timeout 300 "$@"
