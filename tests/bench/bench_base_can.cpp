@@ -28,6 +28,9 @@ void baseCycle(benchmark::State& state, std::int8_t mode, const char* label) {
         (void)rig.base.write(command);
       });
   if (rig.base.fault() != hal::BaseFault::kNone) state.SkipWithError(hal::toString(rig.base.fault()));
+  // Every timed call did the whole exchange: frames in and out, no cycle skipped.
+  state.counters["frames_in_per_cycle"] = double(rig.base.counters().frames_received) / double(state.iterations());
+  state.counters["cycles_skipped"] = double(rig.base.counters().cycles_skipped);
 }
 
 void profileVelocity(benchmark::State& state) {
