@@ -140,16 +140,18 @@ void TeleopSystem::stop() {
   bringDown(devices_.leader);
 }
 
-TeleopSystem::Table TeleopSystem::frameTable() {
+TeleopSystem::Table TeleopSystem::frameTable(int base_divider) {
   using S = TeleopSystem;
   return {{
       {"read", 1, 0, 20 * kMicro, &S::readDevices},
+      {"base read", base_divider, 0, 20 * kMicro, &S::readBase},
       {"mouse", 20, 0, 20 * kMicro, &S::mouseInterface},
       {"leader", 1, 0, 50 * kMicro, &S::armInterface},
       {"link", 1, 0, 10 * kMicro, &S::sendCommand},
       {"follower", 1, 0, 100 * kMicro, &S::followerControl},
       {"base", 1, 0, 10 * kMicro, &S::baseControl},
       {"write", 1, 0, 20 * kMicro, &S::writeDevices},
+      {"base write", base_divider, 0, 20 * kMicro, &S::writeBase},
       {"telemetry", 10, 9, 20 * kMicro, &S::recordTelemetry},
   }};
 }
@@ -178,9 +180,6 @@ void TeleopSystem::readDevices(hal::Nanoseconds now) {
                            finite(follower_state_.q) && finite(follower_state_.dq);
   last_follower_sequence_ = follower_state_.sequence;
   supervise(follower_ok, kFaultFollowerState);
-  const bool base_ok = devices_.base.read(base_state_) == hal::Status::kOk &&
-                       now - base_state_.stamp <= settings_.stale_timeout;
-  supervise(base_ok, kFaultBaseState);
   if (devices_.leader) {
     const bool leader_ok = devices_.leader->read(leader_state_) == hal::Status::kOk &&
                            now - leader_state_.stamp <= settings_.stale_timeout &&
@@ -188,6 +187,12 @@ void TeleopSystem::readDevices(hal::Nanoseconds now) {
     supervise(leader_ok, kFaultOperatorInput);
   }
   if (devices_.keys) supervise(devices_.keys->read(key_state_) == hal::Status::kOk, kFaultOperatorInput);
+}
+
+void TeleopSystem::readBase(hal::Nanoseconds now) {
+  const bool base_ok = devices_.base.read(base_state_) == hal::Status::kOk &&
+                       now - base_state_.stamp <= settings_.stale_timeout;
+  supervise(base_ok, kFaultBaseState);
 }
 
 void TeleopSystem::mouseInterface(hal::Nanoseconds now) {
@@ -264,10 +269,13 @@ void TeleopSystem::baseControl(hal::Nanoseconds) {
 
 void TeleopSystem::writeDevices(hal::Nanoseconds) {
   supervise(devices_.follower.write(follower_command_) == hal::Status::kOk, kFaultWrite);
-  supervise(devices_.base.write(base_command_) == hal::Status::kOk, kFaultWrite);
   if (settings_.interface == OperatorInterface::kArm) {
     supervise(devices_.leader->write(leader_command_) == hal::Status::kOk, kFaultWrite);
   }
+}
+
+void TeleopSystem::writeBase(hal::Nanoseconds) {
+  supervise(devices_.base.write(base_command_) == hal::Status::kOk, kFaultWrite);
 }
 
 void TeleopSystem::recordTelemetry(hal::Nanoseconds now) {

@@ -58,7 +58,7 @@ class TruthSource {
 
 class TeleopSystem {
  public:
-  static constexpr std::size_t kTasks = 8;
+  static constexpr std::size_t kTasks = 10;
   using Table = std::array<FrameTask<TeleopSystem>, kTasks>;
 
   /// Checks the settings and the devices it needs (throws std::invalid_argument).
@@ -71,17 +71,21 @@ class TeleopSystem {
   /// Deactivates the devices (their outputs go safe).
   void stop();
 
-  /// The frame table (1 ms base tick).
-  static Table frameTable();
+  /// The frame table (1 ms base tick). The base's bus exchange has a frame of its own, every
+  /// base_divider ticks (a CAN bus cannot cycle four drives at 1 kHz: docs/protocols.md §2.4);
+  /// its control (limiter, kinematics, odometry) runs every tick on the newest measurement.
+  static Table frameTable(int base_divider = 1);
 
   // --- the stages ---
   void readDevices(hal::Nanoseconds now);
+  void readBase(hal::Nanoseconds now);
   void mouseInterface(hal::Nanoseconds now);
   void armInterface(hal::Nanoseconds now);
   void sendCommand(hal::Nanoseconds now);
   void followerControl(hal::Nanoseconds now);
   void baseControl(hal::Nanoseconds now);
   void writeDevices(hal::Nanoseconds now);
+  void writeBase(hal::Nanoseconds now);
   void recordTelemetry(hal::Nanoseconds now);
 
   // --- what the executive asks ---

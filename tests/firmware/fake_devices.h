@@ -60,6 +60,7 @@ class FakeBase final : public FakeDevice<hal::Base> {
   explicit FakeBase(const hal::Clock& clock) : clock_(clock) {}
   hal::Status read(hal::BaseState& s) override {
     if (!lifecycle_.active()) return hal::Status::kError;
+    ++reads;
     s.wheel_velocity = command.wheel_velocity;  // an ideal drive
     s.stamp = clock_.now();
     return hal::Status::kOk;
@@ -67,9 +68,12 @@ class FakeBase final : public FakeDevice<hal::Base> {
   hal::Status write(const hal::BaseCommand& c) override {
     if (!lifecycle_.active()) return hal::Status::kError;
     command = c;
+    ++writes;
     return hal::Status::kOk;
   }
   hal::BaseCommand command{};
+  int reads = 0;
+  int writes = 0;
 
  private:
   const hal::Clock& clock_;

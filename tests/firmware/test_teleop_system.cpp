@@ -80,6 +80,18 @@ TEST_F(TeleopSystemTest, StartsAnchoredTheFirstTorqueIsGravity) {
   EXPECT_EQ(system->faults(), 0u);
 }
 
+TEST_F(TeleopSystemTest, TheBaseExchangesInItsOwnSlowerFrame) {
+  auto system = make(OperatorInterface::kMouse);
+  Exec executive(clock_, *system, TeleopSystem::frameTable(5), hal::kMillisecond, &hal::monotonicNow);
+  mouse_.state.axes[0] = 350.0;
+  const int reads = base_.reads, writes = base_.writes;  // start() read it once
+  for (int k = 0; k < 1000; ++k) tick(executive);
+  EXPECT_EQ(base_.reads - reads, 200) << "every 5th tick of 1000";
+  EXPECT_EQ(base_.writes - writes, 200);
+  EXPECT_EQ(system->faults(), 0u);
+  for (double w : base_.command.wheel_velocity) EXPECT_GT(w, 1.0) << "the control ran on";
+}
+
 TEST_F(TeleopSystemTest, MouseDrivesTheBaseInLocomotionAndTheButtonSwitchesMode) {
   auto system = make(OperatorInterface::kMouse);
   Exec executive(clock_, *system, TeleopSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "hal/linux/cia402_base.h"
@@ -154,6 +155,7 @@ TEST_F(Cia402BaseOnVcan, SurvivesEveryInjectedFaultIntoTheSafeState) {
       {"EMCY", [](sim::Cia402Drives& d) { d.raiseFault(1, 0x2310); }, hal::BaseFault::kEmergency},
       {"silent node", [](sim::Cia402Drives& d) { d.silence(2, true); }, hal::BaseFault::kStaleFeedback},
       {"dropped TPDOs", [](sim::Cia402Drives& d) { d.dropTpdos(0, 1000); }, hal::BaseFault::kStaleFeedback},
+      {"late TPDOs", [](sim::Cia402Drives& d) { d.delayTpdos(3, hal::kSecond); }, hal::BaseFault::kStaleFeedback},
   };
   for (const Fault& f : faults) {
     DrivesOnVcan drives;
@@ -180,6 +182,33 @@ TEST_F(Cia402BaseOnVcan, SurvivesEveryInjectedFaultIntoTheSafeState) {
     }
     EXPECT_TRUE(stopped) << f.name << ": a wheel still turns";
     std::printf("%s: %s, every wheel stopped\n", f.name, hal::toString(controller.base.fault()));
+  }
+}
+
+TEST_F(Cia402BaseOnVcan, BringUpFaultsNameTheNodeAndTheStep) {
+  {
+    DrivesOnVcan drives;
+    drives.run([](sim::Cia402Drives& d, sim::IdealWheels&) {
+      d.abortSdo(2, co::od::kQuickStopOption, co::sdo::kInvalidValue);
+      return 0;
+    });
+    Controller controller;
+    EXPECT_EQ(controller.base.configure(), Status::kError);
+    EXPECT_NE(std::string(controller.base.error()).find("node 3: write the quick stop option (0x605A:0): SDO abort "
+                                                        "0x06090030"),
+              std::string::npos)
+        << controller.base.error();
+  }
+  {
+    DrivesOnVcan drives;
+    drives.run([](sim::Cia402Drives& d, sim::IdealWheels&) {
+      d.stopAnsweringSdoAfter(0, 10);
+      return 0;
+    });
+    Controller controller;
+    EXPECT_EQ(controller.base.configure(), Status::kError);
+    EXPECT_NE(std::string(controller.base.error()).find("node 1: "), std::string::npos) << controller.base.error();
+    EXPECT_NE(std::string(controller.base.error()).find("no SDO response"), std::string::npos) << controller.base.error();
   }
 }
 
