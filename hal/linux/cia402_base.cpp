@@ -172,13 +172,18 @@ void Cia402Base::handle(const can::Frame& f, Nanoseconds now) {
     }
     if (f.id == co::kSdoResponseBase + node) {
       canopen::Sdo reply;
-      if (w == sdo_wheel_ && co::parseSdo(f, false, reply)) {
+      if (w != sdo_wheel_) {
+        ++counters_.unexpected;
+      } else if (!co::parseSdo(f, false, reply)) {
+        ++counters_.malformed;
+      } else {
         sdo_reply_ = reply;
         sdo_answered_ = true;
       }
       return;
     }
   }
+  ++counters_.unexpected;  // not for this controller: dropped
 }
 
 void Cia402Base::heartbeatIfDue(Nanoseconds now) {

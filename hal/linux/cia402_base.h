@@ -81,7 +81,8 @@ struct Cia402Counters {
   std::uint64_t tpdos = 0;
   std::uint64_t heartbeats = 0;
   std::uint64_t emcys = 0;
-  std::uint64_t malformed = 0;        ///< a known COB-ID with the wrong length
+  std::uint64_t malformed = 0;        ///< a known COB-ID with the wrong length (or an unparsable SDO)
+  std::uint64_t unexpected = 0;       ///< a COB-ID not listened to, or an SDO response outside a transfer
   std::uint64_t frames_sent = 0;
   std::uint64_t queue_full = 0;       ///< ENOBUFS: dropped, never waited on
   std::uint64_t send_errors = 0;

@@ -300,6 +300,35 @@ TEST(Cia402BaseBringUp, ADriveInFaultIsResetOnARisingEdge) {
   EXPECT_TRUE(rig.allDrives(co::PowerState::kOperationEnabled));
 }
 
+TEST(Cia402Base, MalformedAndForeignFramesAreCountedAndNeverApplied) {
+  BaseRig rig;
+  bringUp(rig);
+  for (int i = 0; i < 10; ++i) (void)rig.cycle(2.0);
+  can::Transport& intruder = rig.bus.endpoint(2);  // a third node on the bus
+  const auto malformed = rig.base.counters().malformed;
+  const auto unexpected = rig.base.counters().unexpected;
+  // Node 1's TPDO1 cut to 3 bytes, saying "fault"; its heartbeat with 2 bytes, saying "stopped";
+  // an EMCY of 4 bytes; an SDO response nobody asked for; a COB-ID nobody uses.
+  can::Frame tpdo = co::tpdo1(1, 0x0008, 999999);
+  tpdo.dlc = 3;
+  can::Frame heartbeat = co::heartbeat(1, co::NmtState::kStopped);
+  heartbeat.dlc = 2;
+  can::Frame emcy = co::emcy(1, 0x2310, 1);
+  emcy.dlc = 4;
+  const can::Frame sdo = co::sdoResponse(2, co::Sdo{co::SdoKind::kAbort, 0x6060, 0, co::sdo::kGeneralError, 4});
+  can::Frame foreign;
+  foreign.id = 0x123;
+  foreign.dlc = 8;
+  for (const can::Frame& f : {tpdo, heartbeat, emcy, sdo, foreign}) ASSERT_EQ(intruder.send(f), can::SendResult::kOk);
+  hal::BaseState state;
+  for (int i = 0; i < 10; ++i) state = rig.cycle(2.0);
+  EXPECT_EQ(rig.base.counters().malformed - malformed, 3u);
+  EXPECT_EQ(rig.base.counters().unexpected - unexpected, 2u);
+  EXPECT_EQ(state.faults, 0u) << hal::toString(rig.base.fault());
+  EXPECT_NEAR(state.wheel_velocity[0], 2.0, 0.05) << "the cut TPDO's velocity was not taken";
+  EXPECT_EQ(rig.base.drive(0).emcy_code, 0) << "the short EMCY was not taken";
+}
+
 TEST(Cia402Base, ReadAndWriteAllocateNothing) {
   BaseRig rig;
   bringUp(rig);
