@@ -1,23 +1,15 @@
 #include "hal/linux/canopen.h"
 
+#include "hal/linux/wire_bytes.h"
+
 namespace teleloco::canopen {
 namespace {
 
-void putU16(can::Frame& f, int at, std::uint16_t v) {
-  f.data[std::size_t(at)] = static_cast<std::uint8_t>(v);
-  f.data[std::size_t(at + 1)] = static_cast<std::uint8_t>(v >> 8);
-}
-void putU32(can::Frame& f, int at, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) f.data[std::size_t(at + i)] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-std::uint16_t getU16(const can::Frame& f, int at) {
-  return static_cast<std::uint16_t>(f.data[std::size_t(at)] | f.data[std::size_t(at + 1)] << 8);
-}
-std::uint32_t getU32(const can::Frame& f, int at) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= std::uint32_t{f.data[std::size_t(at + i)]} << (8 * i);
-  return v;
-}
+// The frame's bytes through the one little-endian codec of the wire formats.
+void putU16(can::Frame& f, std::size_t at, std::uint16_t v) { wire::putU16(f.data, at, v); }
+void putU32(can::Frame& f, std::size_t at, std::uint32_t v) { wire::putU32(f.data, at, v); }
+std::uint16_t getU16(const can::Frame& f, std::size_t at) { return wire::getU16(f.data, at); }
+std::uint32_t getU32(const can::Frame& f, std::size_t at) { return wire::getU32(f.data, at); }
 
 can::Frame frame(std::uint32_t id, std::uint8_t dlc) {
   can::Frame f;

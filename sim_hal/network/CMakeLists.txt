@@ -4,5 +4,5 @@ find_package(Threads REQUIRED)
 add_library(teleloco_sim_network STATIC udp_impairment_relay.cpp)
 target_include_directories(teleloco_sim_network PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_sim_network
-  PUBLIC teleloco_hal Threads::Threads
+  PUBLIC teleloco_hal teleloco_wire Threads::Threads
   PRIVATE teleloco_flags)

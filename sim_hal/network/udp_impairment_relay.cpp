@@ -1,5 +1,7 @@
 #include "sim_hal/network/udp_impairment_relay.h"
 
+#include "hal/linux/realtime_clock.h"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -19,6 +21,7 @@ namespace teleloco::sim {
 namespace {
 
 using hal::Nanoseconds;
+using hal::monotonicNow;
 
 // Kernel buffers asked for on both sockets (best effort, capped by net.core.[rw]mem_max): a
 // 1 kHz stream plus test bursts must not overflow them while the relay thread is descheduled.
@@ -86,45 +89,19 @@ sockaddr_in socketAddress(std::uint32_t address, std::uint16_t port) {
   return out;
 }
 
-std::string errorText(int error) { return std::system_category().message(error); }
-
-/// A bound non-blocking UDP socket; throws std::runtime_error naming address:port and why.
-int openSocket(const std::string& address_text, std::uint32_t address, std::uint16_t port,
-               const char* name) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) {
-    throw std::runtime_error(std::string("UdpImpairmentRelay: socket ") + name +
-                             ": socket() failed: " + errorText(errno));
+/// A bound non-blocking UDP socket with large buffers; throws std::runtime_error naming the
+/// socket, address:port and why.
+net::FileDescriptor openSocket(const std::string& address, std::uint16_t port, const char* name) {
+  try {
+    net::FileDescriptor fd = net::openUdp(net::endpoint(address, port));
+    const int buffer = kSocketBuffer;
+    // Best effort: a smaller buffer still works, only with less slack.
+    (void)::setsockopt(fd.get(), SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+    (void)::setsockopt(fd.get(), SOL_SOCKET, SO_SNDBUF, &buffer, sizeof buffer);
+    return fd;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("UdpImpairmentRelay: socket ") + name + ": " + e.what());
   }
-  const int buffer = kSocketBuffer;
-  // Best effort: a smaller buffer still works, only with less slack.
-  (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
-  (void)::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &buffer, sizeof buffer);
-  const sockaddr_in local = socketAddress(address, port);
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
-    const int error = errno;
-    ::close(fd);
-    throw std::runtime_error(std::string("UdpImpairmentRelay: cannot bind socket ") + name +
-                             " to " + address_text + ":" + std::to_string(port) + ": " +
-                             errorText(error));
-  }
-  return fd;
-}
-
-std::uint16_t boundPort(int fd) {
-  sockaddr_in local{};
-  socklen_t size = sizeof local;
-  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &size) != 0) {
-    throw std::runtime_error("UdpImpairmentRelay: getsockname() failed: " + errorText(errno));
-  }
-  return ntohs(local.sin_port);
-}
-
-Nanoseconds monotonicNow() {
-  timespec now{};
-  ::clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<Nanoseconds>(now.tv_sec) * hal::kSecond +
-         static_cast<Nanoseconds>(now.tv_nsec);
 }
 
 std::uint64_t splitMix64(std::uint64_t x) {
@@ -161,32 +138,22 @@ UdpImpairmentRelay::UdpImpairmentRelay(RelaySettings settings) {
     l.rng.seed(splitMix64(settings.seed ^ splitMix64(index(d) + 1)));
   }
 
-  try {
-    fd_a_ = openSocket(settings.address, address_, settings.port_a, "A");
-    fd_b_ = openSocket(settings.address, address_, settings.port_b, "B");
-    port_a_ = boundPort(fd_a_);
-    port_b_ = boundPort(fd_b_);
-    for (const auto& [field, port] :
-         {std::pair{"target_a", settings.target_a}, std::pair{"target_b", settings.target_b}}) {
-      if (port != 0 && (port == port_a_ || port == port_b_)) {
-        fail(field, "is one of the relay's own ports (" + show(port_a_) + ", " + show(port_b_) +
-                        "), which would loop (got " + show(port) + ")");
-      }
+  fd_a_ = openSocket(settings.address, settings.port_a, "A");
+  fd_b_ = openSocket(settings.address, settings.port_b, "B");
+  port_a_ = net::localPort(fd_a_.get());
+  port_b_ = net::localPort(fd_b_.get());
+  for (const auto& [field, port] :
+       {std::pair{"target_a", settings.target_a}, std::pair{"target_b", settings.target_b}}) {
+    if (port != 0 && (port == port_a_ || port == port_b_)) {
+      fail(field, "is one of the relay's own ports (" + show(port_a_) + ", " + show(port_b_) +
+                      "), which would loop (got " + show(port) + ")");
     }
-  } catch (...) {
-    if (fd_a_ >= 0) ::close(fd_a_);
-    if (fd_b_ >= 0) ::close(fd_b_);
-    throw;
   }
   targets_[index(Direction::kAToB)].store(settings.target_b);
   targets_[index(Direction::kBToA)].store(settings.target_a);
 }
 
-UdpImpairmentRelay::~UdpImpairmentRelay() {
-  stop();
-  ::close(fd_a_);
-  ::close(fd_b_);
-}
+UdpImpairmentRelay::~UdpImpairmentRelay() { stop(); }
 
 void UdpImpairmentRelay::setTarget(Direction direction, std::uint16_t port) {
   if (port != 0 && (port == port_a_ || port == port_b_)) {
@@ -224,7 +191,7 @@ RelayCounters UdpImpairmentRelay::counters(Direction direction) const {
 
 void UdpImpairmentRelay::run() {
   (void)::pthread_setname_np(::pthread_self(), "udp_relay");
-  pollfd fds[2] = {{fd_a_, POLLIN, 0}, {fd_b_, POLLIN, 0}};
+  pollfd fds[2] = {{fd_a_.get(), POLLIN, 0}, {fd_b_.get(), POLLIN, 0}};
   while (running_.load()) {
     releaseDue(monotonicNow());
     Nanoseconds wait = kPollPeriod;

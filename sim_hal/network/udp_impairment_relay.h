@@ -21,6 +21,7 @@
 #include <string>
 #include <thread>
 
+#include "hal/linux/socket.h"
 #include "hal/time.h"
 
 namespace teleloco::sim {
@@ -132,12 +133,12 @@ class UdpImpairmentRelay {
   void publish();
 
   Lane& lane(Direction d) { return lanes_[static_cast<std::size_t>(d)]; }
-  int inputFd(Direction d) const { return d == Direction::kAToB ? fd_a_ : fd_b_; }
-  int outputFd(Direction d) const { return d == Direction::kAToB ? fd_b_ : fd_a_; }
+  int inputFd(Direction d) const { return d == Direction::kAToB ? fd_a_.get() : fd_b_.get(); }
+  int outputFd(Direction d) const { return d == Direction::kAToB ? fd_b_.get() : fd_a_.get(); }
 
   std::uint32_t address_ = 0;  ///< network byte order
-  int fd_a_ = -1;
-  int fd_b_ = -1;
+  net::FileDescriptor fd_a_;
+  net::FileDescriptor fd_b_;
   std::uint16_t port_a_ = 0;
   std::uint16_t port_b_ = 0;
 
