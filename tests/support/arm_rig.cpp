@@ -67,12 +67,16 @@ void ArmRig::stopServer() {
 void ArmRig::serve() {
   hal::RealTimeClock clock;
   hal::Nanoseconds next = clock.now();
+  hal::Nanoseconds last_cycle = 0;
   const int steps = static_cast<int>(std::lround(1e-3 / world_.step_size()));
   while (!stop_.load(std::memory_order_relaxed)) {
     // A late wake-up (a stall of the host) is not made up by cycles in a burst, which would give
     // the controller no time to answer: the next cycle comes a full period after this one.
     next = std::max(next + hal::kMillisecond, clock.now() + hal::kMillisecond / 2);
     clock.sleepUntil(next);
+    const hal::Nanoseconds woke = clock.now();
+    if (last_cycle > 0 && woke - last_cycle > 15 * hal::kMillisecond) ++view_.stalls;
+    last_cycle = woke;
     server_->applyCommands();
     for (int i = 0; i < steps; ++i) world_.step();
     server_->sendState(clock.now());

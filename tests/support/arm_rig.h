@@ -36,6 +36,9 @@ struct ArmServerView {
   std::atomic<double> success_rate_sum{0.0};     ///< sum of the rate read in each full-window torque cycle
   std::atomic<std::uint64_t> success_rate_samples{0};
   std::atomic<double> success_rate_min{1.0};     ///< the lowest of those readings
+  /// Cycles that came more than 15 ms after the one before: the host stalled the arm itself (a
+  /// real arm is hard real-time); the client then rightly sees its link lost.
+  std::atomic<std::uint64_t> stalls{0};
 };
 
 class ArmRig {
