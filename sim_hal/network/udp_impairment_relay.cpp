@@ -192,8 +192,12 @@ RelayCounters UdpImpairmentRelay::counters(Direction direction) const {
 void UdpImpairmentRelay::run() {
   (void)::pthread_setname_np(::pthread_self(), "udp_relay");
   pollfd fds[2] = {{fd_a_.get(), POLLIN, 0}, {fd_b_.get(), POLLIN, 0}};
+  Nanoseconds last_pass = monotonicNow();
   while (running_.load()) {
-    releaseDue(monotonicNow());
+    const Nanoseconds pass = monotonicNow();
+    if (pass - last_pass > kStallThreshold) stalls_.fetch_add(1, std::memory_order_relaxed);
+    last_pass = pass;
+    releaseDue(pass);
     Nanoseconds wait = kPollPeriod;
     if (heap_size_ > 0) {
       wait = std::clamp(slots_[heap_[0]].release - monotonicNow(), Nanoseconds{0}, kPollPeriod);

@@ -74,6 +74,8 @@ class UdpImpairmentRelay {
   static constexpr int kMaxDrainPerWake = 64;          ///< datagrams read per socket per wake-up
   static constexpr int kMaxReleasePerWake = 256;       ///< datagrams sent per wake-up
   static constexpr hal::Nanoseconds kPollPeriod = hal::kMillisecond;  ///< longest poll wait
+  /// A pass of the relay's loop beginning this long after the one before: the host descheduled it.
+  static constexpr hal::Nanoseconds kStallThreshold = 15 * hal::kMillisecond;
   static constexpr hal::Nanoseconds kMaxHold = 60 * hal::kSecond;     ///< delay + jitter bound
 
   /// Validates the settings (std::invalid_argument naming the field and the bad value), binds
@@ -106,6 +108,10 @@ class UdpImpairmentRelay {
   /// A consistent snapshot of one direction's counters, as of the relay's last wake-up.
   /// Thread-safe.
   RelayCounters counters(Direction direction) const;
+
+  /// Passes of the relay's loop that began over kStallThreshold after the one before: the
+  /// datagrams it held were late for a reason outside the impairment. Thread-safe.
+  std::uint64_t stalls() const { return stalls_.load(std::memory_order_relaxed); }
 
  private:
   struct Slot {
@@ -154,6 +160,7 @@ class UdpImpairmentRelay {
   std::array<std::atomic<std::uint16_t>, 2> targets_{};  ///< per direction, host byte order
   std::array<std::atomic<std::int64_t>, 2> inject_{};    ///< dropNext() datagrams still to lose
   std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> stalls_{0};
   std::thread thread_;
   std::mutex start_stop_;
 

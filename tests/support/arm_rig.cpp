@@ -117,8 +117,12 @@ ClientRun HoldingClient::run(int ticks, const OnTick& on_tick) {
   hal::ArmState state;
   ClientRun run;
   std::uint64_t previous = 0;
+  hal::Nanoseconds last_tick = hal::monotonicNow();
   for (int i = 0; i < ticks; ++i) {
     (void)arm_.waitForState(hal::kMillisecond);
+    const hal::Nanoseconds now = hal::monotonicNow();
+    run.stalls += now - last_tick > 15 * hal::kMillisecond;
+    last_tick = now;
     const hal::Status status = tick(state);
     ++run.ticks;
     run.error_ticks += status != hal::Status::kOk;

@@ -75,6 +75,7 @@ struct ClientRun {
   int fault_ticks = 0;  ///< ticks whose state carried a fault
   int error_ticks = 0;  ///< ticks whose read() failed
   int backwards = 0;    ///< ticks whose state was older than the one before
+  int stalls = 0;       ///< ticks that began over 15 ms after the one before: the host stalled the client
 };
 
 /// Drives an active UdpArm: waits for each state, reads it, answers it with

@@ -16,17 +16,31 @@ namespace {
 namespace aw = armwire;
 using hal::Status;
 
-/// The means of the client's and the arm's success rates over full windows.
-struct LinkRates {
-  double state_rate_mean = 0.0;
-  double arm_rate_mean = 0.0;
+/// What one real-time run of the link measured.
+struct LinkRun {
+  ClientRun client;
+  double state_rate_mean = 0.0;  ///< the client's success rate, mean over full windows
+  double arm_rate_mean = 0.0;    ///< the arm's, likewise
+  double state_rate = 0.0;       ///< the client's at the end
+  float arm_rate = 0.0f;         ///< the arm's at the end
+  double arm_rate_min = 1.0;
+  sim::ArmServerCounters server;
+  std::uint64_t states_lost = 0;
+  std::uint64_t stale_dropped = 0;
+  sim::RelayCounters relayed_states;
+  /// Times the host stalled one of the link's three threads (arm, relay, client) for over 15 ms.
+  /// The driver rightly faults on an arm that goes silent for 20 ms, so such a run measures this
+  /// shared VM, not the link.
+  std::uint64_t host_stalls = 0;
 };
 
-LinkRates runLink(ActiveArm& a, int ticks, ClientRun& run) {
+LinkRun runLinkOnce(const ArmRigOptions& options, int ticks) {
+  ActiveArm a(options);
+  LinkRun r;
   double state_sum = 0.0;
   int state_samples = 0;
   bool reported = false;
-  run = a.client.run(ticks, [&](const hal::ArmState& state) {
+  r.client = a.client.run(ticks, [&](const hal::ArmState& state) {
     if (state.faults != 0 && !reported) {
       reported = true;
       std::printf("first fault 0x%x at state %llu: arm mode %u errors 0x%x, %llu states lost\n", state.faults,
@@ -40,43 +54,56 @@ LinkRates runLink(ActiveArm& a, int ticks, ClientRun& run) {
     return true;
   });
   a.rig.stopServer();
-  LinkRates rates;
-  rates.state_rate_mean = state_samples ? state_sum / state_samples : 0.0;
   const auto& view = a.rig.view();
-  rates.arm_rate_mean = view.success_rate_samples ? view.success_rate_sum / double(view.success_rate_samples) : 0.0;
-  return rates;
+  r.state_rate_mean = state_samples ? state_sum / state_samples : 0.0;
+  r.arm_rate_mean = view.success_rate_samples ? view.success_rate_sum / double(view.success_rate_samples) : 0.0;
+  r.state_rate = a.arm.stateRate();
+  r.arm_rate = a.rig.server().successRate();
+  r.arm_rate_min = view.success_rate_min.load();
+  r.server = a.rig.server().counters();
+  r.states_lost = a.arm.counters().states_lost;
+  r.stale_dropped = a.arm.counters().dropped[aw::DropReason::kStale];
+  if (a.rig.relay() != nullptr) r.relayed_states = a.rig.relay()->counters(sim::Direction::kBToA);
+  r.host_stalls = view.stalls.load() + std::uint64_t(r.client.stalls) +
+                  (a.rig.relay() != nullptr ? a.rig.relay()->stalls() : 0u);
+  return r;
 }
 
-/// A fault is the driver's right answer to an arm that went silent for over 20 ms; on this shared
-/// VM the host itself sometimes stalls the arm's thread that long. Only then is a fault allowed.
-void expectNoFaultUnlessTheHostStalledTheArm(ActiveArm& a, const ClientRun& run) {
-  const std::uint64_t stalls = a.rig.view().stalls.load();
-  if (stalls == 0) {
-    EXPECT_EQ(run.fault_ticks, 0);
-  } else {
-    std::printf("the host stalled the arm's thread %llu times (> 15 ms): %d ticks with a fault allowed\n",
-                static_cast<unsigned long long>(stalls), run.fault_ticks);
+/// Runs the link until the host leaves one run unstalled, at most three times: a stalled run's
+/// figures are discarded (and said), an unstalled one is held to every expectation. Three stalled
+/// runs in a row skip the test, saying why: the VM gave nothing to measure.
+LinkRun runLink(const ArmRigOptions& options, int ticks) {
+  constexpr int kAttempts = 3;
+  LinkRun r;
+  for (int attempt = 1; attempt <= kAttempts; ++attempt) {
+    r = runLinkOnce(options, ticks);
+    if (r.host_stalls == 0) return r;
+    std::printf("attempt %d: the host stalled the link's threads %llu times (> 15 ms, %d ticks with a fault); "
+                "its figures are discarded\n",
+                attempt, static_cast<unsigned long long>(r.host_stalls), r.client.fault_ticks);
   }
+  return r;
 }
+
+#define SKIP_IF_THE_HOST_STALLED(run) \
+  if ((run).host_stalls != 0) GTEST_SKIP() << "the host stalled every attempt: nothing measured"
 
 TEST(UdpArmLink, TenSecondsWithoutLossKeepEveryCommand) {
-  ActiveArm a;
-  ClientRun run;
-  runLink(a, 10000, run);
-  const auto& server = a.rig.server().counters();
+  const LinkRun r = runLink({}, 10000);
+  SKIP_IF_THE_HOST_STALLED(r);
   std::printf("10 s without loss: %llu torque cycles, %llu missed commands, arm rate %.4f (lowest %.4f), "
               "states lost %llu\n",
-              static_cast<unsigned long long>(server.torque_cycles),
-              static_cast<unsigned long long>(server.missed_commands), double(a.rig.server().successRate()),
-              a.rig.view().success_rate_min.load(), static_cast<unsigned long long>(a.arm.counters().states_lost));
-  expectNoFaultUnlessTheHostStalledTheArm(a, run);
-  EXPECT_EQ(a.arm.counters().states_lost, 0u);
-  EXPECT_EQ(a.arm.stateRate(), 1.0);
-  EXPECT_EQ(a.rig.server().successRate(), 1.0f);
-  EXPECT_EQ(server.reflexes, 0u);
-  EXPECT_GE(server.torque_cycles, 9900u);
+              static_cast<unsigned long long>(r.server.torque_cycles),
+              static_cast<unsigned long long>(r.server.missed_commands), double(r.arm_rate), r.arm_rate_min,
+              static_cast<unsigned long long>(r.states_lost));
+  EXPECT_EQ(r.client.fault_ticks, 0);
+  EXPECT_EQ(r.states_lost, 0u);
+  EXPECT_EQ(r.state_rate, 1.0);
+  EXPECT_EQ(r.arm_rate, 1.0f);
+  EXPECT_EQ(r.server.reflexes, 0u);
+  EXPECT_GE(r.server.torque_cycles, 9900u);
   // A miss needs the client thread to lose its core for over a millisecond: rare on an idle host.
-  EXPECT_LE(server.missed_commands, server.torque_cycles / 200);
+  EXPECT_LE(r.server.missed_commands, r.server.torque_cycles / 200);
 }
 
 TEST(UdpArmLink, FivePercentLossEachWayReadsNinetyFivePercent) {
@@ -85,17 +112,15 @@ TEST(UdpArmLink, FivePercentLossEachWayReadsNinetyFivePercent) {
   options.relay_settings.a_to_b.drop_probability = 0.05;  // commands
   options.relay_settings.b_to_a.drop_probability = 0.05;  // states
   options.relay_settings.seed = 2026;
-  ActiveArm a(options);
-  ClientRun run;
-  const LinkRates rates = runLink(a, 9500, run);  // states: 9500 of ≈ 10 000 arrive
+  const LinkRun r = runLink(options, 9500);  // states: 9500 of ≈ 10 000 arrive
+  SKIP_IF_THE_HOST_STALLED(r);
   std::printf("5 %% loss each way: client state rate %.4f, arm command rate %.4f (lost states %llu)\n",
-              rates.state_rate_mean, rates.arm_rate_mean,
-              static_cast<unsigned long long>(a.arm.counters().states_lost));
-  expectNoFaultUnlessTheHostStalledTheArm(a, run);
-  EXPECT_NEAR(rates.state_rate_mean, 0.95, 0.02);
+              r.state_rate_mean, r.arm_rate_mean, static_cast<unsigned long long>(r.states_lost));
+  EXPECT_EQ(r.client.fault_ticks, 0);
+  EXPECT_NEAR(r.state_rate_mean, 0.95, 0.02);
   // A lost state goes unanswered and a lost command is lost: the arm sees both, 0.95².
-  EXPECT_NEAR(rates.arm_rate_mean, 0.95 * 0.95, 0.02);
-  EXPECT_EQ(a.rig.server().counters().reflexes, 0u);
+  EXPECT_NEAR(r.arm_rate_mean, 0.95 * 0.95, 0.02);
+  EXPECT_EQ(r.server.reflexes, 0u);
 }
 
 TEST(UdpArmLink, ABurstOfTwentyFiveLostStatesFaultsBothSidesAndAResetRecovers) {
@@ -146,14 +171,13 @@ TEST(UdpArmLink, ReorderedAndDuplicatedStatesNeverMoveTheClientBack) {
   options.relay = true;
   options.relay_settings.b_to_a.jitter = 3 * hal::kMillisecond;
   options.relay_settings.b_to_a.duplicate_probability = 0.3;
-  ActiveArm a(options);
-  const ClientRun run = a.client.run(2000);
-  const auto relayed = a.rig.relay()->counters(sim::Direction::kBToA);
-  EXPECT_GT(relayed.reordered, 100u);
-  EXPECT_GT(relayed.duplicated, 300u);
-  EXPECT_EQ(run.backwards, 0);
-  EXPECT_EQ(run.fault_ticks, 0);
-  EXPECT_GT(a.arm.counters().dropped[aw::DropReason::kStale], relayed.duplicated) << "duplicates and late ones";
+  const LinkRun r = runLink(options, 2000);
+  SKIP_IF_THE_HOST_STALLED(r);
+  EXPECT_GT(r.relayed_states.reordered, 100u);
+  EXPECT_GT(r.relayed_states.duplicated, 300u);
+  EXPECT_EQ(r.client.backwards, 0);
+  EXPECT_EQ(r.client.fault_ticks, 0);
+  EXPECT_GT(r.stale_dropped, r.relayed_states.duplicated) << "duplicates and late ones";
 }
 
 }  // namespace
