@@ -17,7 +17,7 @@ target_link_libraries(teleloco_urdf PUBLIC teleloco_model PRIVATE urdfdom::urdfd
 add_library(teleloco_hqp hqp/kinematic_box.cpp hqp/tasks.cpp hqp/solver.cpp hqp/general_rows.cpp hqp/stack.cpp)
 target_link_libraries(teleloco_hqp PUBLIC teleloco_model PRIVATE teleloco_flags)
 
-# Start-up loading of the stack's settings from YAML. Debian's yaml-cpp development package
+# Start-up loading of configuration from YAML. Debian's yaml-cpp development package
 # cannot be installed for two architectures at once, so the cross build goes without it.
 if(CMAKE_CROSSCOMPILING)
   find_package(yaml-cpp QUIET)
@@ -25,17 +25,22 @@ else()
   find_package(yaml-cpp REQUIRED)
 endif()
 if(yaml-cpp_FOUND)
+  # The shared reader of every YAML file (key paths, ranges, units, unknown keys are errors).
+  add_library(teleloco_yaml_reader config/yaml_reader.cpp)
+  target_link_libraries(teleloco_yaml_reader PUBLIC teleloco_model yaml-cpp PRIVATE teleloco_flags)
   add_library(teleloco_hqp_config hqp/stack_config.cpp)
-  target_link_libraries(teleloco_hqp_config PUBLIC teleloco_hqp PRIVATE yaml-cpp teleloco_flags)
+  target_link_libraries(teleloco_hqp_config PUBLIC teleloco_hqp PRIVATE teleloco_yaml_reader teleloco_flags)
 endif()
 
 # The operator interfaces (paper Sec. II-A).
 add_library(teleloco_interfaces interfaces/motion_axis_processor.cpp interfaces/mouse_mapping.cpp
-  interfaces/leader_arm.cpp interfaces/mouse_teleoperation.cpp interfaces/arm_teleoperation.cpp)
+  interfaces/leader_arm.cpp interfaces/mouse_teleoperation.cpp interfaces/arm_teleoperation.cpp
+  interfaces/operator_reference.cpp)
 target_link_libraries(teleloco_interfaces PUBLIC teleloco_model teleloco_hqp PRIVATE teleloco_flags)
 
 # The follower's base and arm controllers.
-add_library(teleloco_follower base/mecanum.cpp follower/joint_impedance.cpp follower/follower_arm.cpp)
+add_library(teleloco_follower base/mecanum.cpp follower/torque_safety.cpp follower/joint_impedance.cpp
+  follower/follower_arm.cpp)
 target_link_libraries(teleloco_follower PUBLIC teleloco_model teleloco_hqp PRIVATE teleloco_flags)
 
 # The experiments' measures (paper Tables I and II).

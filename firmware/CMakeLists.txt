@@ -10,16 +10,21 @@ target_include_directories(teleloco_cli_text PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_cli_text PRIVATE teleloco_flags)
 
 # The cyclic executive, the telemetry path and the teleoperation system's tick over the HAL.
-add_library(teleloco_executive telemetry/csv_log_writer.cpp teleop/teleop_system.cpp)
+add_library(teleloco_executive telemetry/csv_log_writer.cpp teleop/station_system.cpp teleop/robot_system.cpp)
 target_include_directories(teleloco_executive PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_executive PUBLIC teleloco_hal teleloco_follower teleloco_interfaces
                       teleloco_hqp Threads::Threads PRIVATE teleloco_flags)
 
 # The composition root of `teleloco sim` (a library, so that tests can drive it tick by tick).
-add_library(teleloco_sim_run sim/sim_experiment.cpp sim/sim_run.cpp sim/sim_report.cpp)
+add_library(teleloco_sim_run sim/sim_experiment.cpp sim/experiment_rig.cpp sim/sim_run.cpp sim/sim_report.cpp)
 target_link_libraries(teleloco_sim_run PUBLIC teleloco_executive teleloco_sim_devices
                       teleloco_sim_operator teleloco_hal_linux teleloco_urdf teleloco_hqp_config
                       PRIVATE nlohmann_json::nlohmann_json teleloco_flags)
+
+# The start-up configuration of the three deployed programs (robot, station, world) from YAML.
+add_library(teleloco_program_config programs/program_config.cpp)
+target_link_libraries(teleloco_program_config PUBLIC teleloco_executive teleloco_hal_linux teleloco_sim_devices
+                      teleloco_hqp_config PRIVATE teleloco_yaml_reader teleloco_urdf teleloco_flags)
 
 add_executable(teleloco teleloco_main.cpp model_command.cpp hqp_command.cpp hqp_json.cpp
                sim/sim_command.cpp)

@@ -15,6 +15,7 @@ namespace teleloco::cli {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 1;    ///< a malformed argument or input line
 inline constexpr int kExitModelError = 2;  ///< the robot model could not be loaded
+inline constexpr int kExitDeviceError = 3; ///< a device could not be opened, configured or brought up
 
 struct Subcommand {
   CLI::App* app = nullptr;   ///< owned by the parent App; parsed() tells whether it was selected

@@ -18,7 +18,7 @@ const VecN& FollowerArm::update(const Data& data, const TipReference& reference,
     qd_star_.setZero();
     result_ = &held_;
   } else {
-    result_ = &stack_.update(data, reference, qd_star_);
+    result_ = &stack_.update(data, reference, reference_.velocity(), dt);
     const hqp::Status status = result_->status;
     if (status == hqp::Status::kOk || status == hqp::Status::kIterationLimit) {
       qd_star_ = result_->x;  // feasible in both cases (the cap returns the best feasible point)
@@ -27,8 +27,9 @@ const VecN& FollowerArm::update(const Data& data, const TipReference& reference,
       fault_ = FollowerFault::kSolver;
     }
   }
-  const VecN& q_d = reference_.integrate(qd_star_, dt);
-  impedance_.update(data, data.q, data.qd, q_d, qd_star_, dt);
+  const VecN& q_d = reference_.integrate(qd_star_, data.q, dt);
+  if (reference_.laggingJoints() > 0) ++reference_bounded_ticks_;
+  impedance_.update(data, data.q, data.qd, q_d, reference_.velocity(), dt);
   if (impedance_.fault() != TorqueFault::kNone) fault_ = FollowerFault::kTorque;
   return impedance_.torque();
 }

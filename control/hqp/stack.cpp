@@ -1,5 +1,7 @@
 #include "control/hqp/stack.h"
 
+#include <cmath>
+
 #include "control/hqp/tasks.h"
 #include "control/model/indices.h"
 
@@ -98,7 +100,7 @@ TaskStack::TaskStack(const Model& model, const StackSettings& settings)
 void TaskStack::setEnabled(TaskKind kind, bool enabled) { enabled_[index(kind)] = enabled; }
 
 bool TaskStack::addTask(int level, const TaskSettings& task, const Data& data,
-                        const TipReference& reference) {
+                        const TipReference& reference, double dt) {
   const double w = task.weight;
   switch (task.kind) {
     case TaskKind::kClikPose: {
@@ -131,9 +133,9 @@ bool TaskStack::addTask(int level, const TaskSettings& task, const Data& data,
       Eigen::Matrix<double, 1, kDof> A;
       double b = 0.0;
       if (task.kind == TaskKind::kManipulability) {
-        manipulabilityTask(data, settings_.dt, A, b);
+        manipulabilityTask(data, dt, A, b);
       } else {
-        dynamicManipulabilityTask(model_, data, settings_.dt, A, b);
+        dynamicManipulabilityTask(model_, data, dt, A, b);
       }
       return problem_.addTask(level, A, Eigen::Matrix<double, 1, 1>(b), w);
     }
@@ -148,8 +150,15 @@ bool TaskStack::addTask(int level, const TaskSettings& task, const Data& data,
 }
 
 const hqp::Result& TaskStack::update(const Data& data, const TipReference& reference,
-                                     const VecN& qd_previous) {
-  kinematicVelocityBox(limits_, data.q, qd_previous, settings_.dt, box_);
+                                     const VecN& qd_previous, double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    // No box can be built for such a step (the executive clamps dt, so this is a bug upstream).
+    rejected_.status = hqp::Status::kInvalidProblem;
+    rejected_.x.setZero();
+    return rejected_;
+  }
+  // One Δt for the whole tick: the box and eq. 15 use the step q̇* is integrated over.
+  kinematicVelocityBox(limits_, data.q, qd_previous, dt, box_);
   problem_.lower = box_.lower;
   problem_.upper = box_.upper;
   problem_.clearLevels();
@@ -161,7 +170,7 @@ const hqp::Result& TaskStack::update(const Data& data, const TipReference& refer
       const TaskSettings& task = ls.tasks[static_cast<std::size_t>(t)];
       if (!enabled_[index(task.kind)]) continue;
       // Capacities were checked by validate(); a failure here cannot happen.
-      any = addTask(level, task, data, reference) || any;
+      any = addTask(level, task, data, reference, dt) || any;
     }
     if (any) {
       problem_.levels[static_cast<std::size_t>(level)].damping = ls.damping;

@@ -49,7 +49,7 @@ struct LevelSettings {
 struct StackSettings {
   std::array<LevelSettings, hqp::kMaxLevels> levels{};
   int level_count = 0;
-  double dt = 1e-3;               ///< control period [s]
+  double dt = 1e-3;               ///< nominal control period [s]; each tick uses its own Δt
   VecN qdd_max = VecN::Constant(10.0);  ///< acceleration limits of eq. 17 [rad/s²]
   hqp::Settings solver{};
 
@@ -72,10 +72,18 @@ class TaskStack {
   TaskStack(const Model& model, const StackSettings& settings);
 
   /// Builds the stack from data (updateModel at the measured q) and solves it. qd_previous is
-  /// the last command q̇*(t − Δt) for the acceleration bound. Returns the solver's result:
-  /// result.x is q̇* [rad/s]. Allocation-free.
+  /// the velocity of the reference over the last tick for the acceleration bound: the last
+  /// command q̇*(t − Δt), or what of it the joint reference realised. dt is the tick's Δt [s], the one
+  /// q̇* will be integrated over: the box of eq. 17 and the manipulability rows of eqs. 15–16
+  /// use it. Returns the solver's result: result.x is q̇* [rad/s]. A dt that is not finite and
+  /// positive builds nothing and returns status kInvalidProblem with x = 0. Allocation-free.
   const hqp::Result& update(const Data& data, const TipReference& reference,
-                            const VecN& qd_previous);
+                            const VecN& qd_previous, double dt);
+  /// The same at the nominal period settings.dt.
+  const hqp::Result& update(const Data& data, const TipReference& reference,
+                            const VecN& qd_previous) {
+    return update(data, reference, qd_previous, settings_.dt);
+  }
 
   /// Switches every task of a kind on or off at run time (e.g. manipulability for the paper's
   /// comparison); a level left without tasks is skipped.
@@ -87,7 +95,7 @@ class TaskStack {
 
  private:
   bool addTask(int level, const TaskSettings& task, const Data& data,
-               const TipReference& reference);
+               const TipReference& reference, double dt);
 
   const Model& model_;
   StackSettings settings_;
@@ -96,6 +104,7 @@ class TaskStack {
   hqp::Problem problem_;
   hqp::Solver solver_;
   VelocityBox box_;
+  hqp::Result rejected_{};  ///< the answer to a tick with an unusable dt
 };
 
 }  // namespace teleloco

@@ -1,68 +1,11 @@
 #include "control/hqp/stack_config.h"
 
-#include <yaml-cpp/yaml.h>
-
-#include <fstream>
-#include <set>
-#include <sstream>
+#include "control/config/yaml_reader.h"
 
 namespace teleloco {
 namespace {
 
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ConfigError(source_ + ": " + key + ": " + what);
-  }
-
-  /// Rejects keys other than `allowed` (catches typos that would silently keep a default).
-  void onlyKeys(const YAML::Node& node, const std::string& key, std::set<std::string> allowed) const {
-    if (!node.IsMap()) fail(key, "expected a mapping");
-    for (const auto& item : node) {
-      const std::string name = item.first.as<std::string>();
-      if (allowed.count(name) == 0) fail(key.empty() ? name : key + "." + name, "unknown key");
-    }
-  }
-
-  const YAML::Node required(const YAML::Node& node, const std::string& name, const std::string& key) const {
-    const YAML::Node child = node[name];
-    if (!child) fail(key, "missing");
-    return child;
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(key, "expected a number");
-    try {
-      return node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "'" + node.Scalar() + "' is not a number");
-    }
-  }
-
-  int integer(const YAML::Node& node, const std::string& key) const {
-    const double v = number(node, key);
-    if (v != static_cast<double>(static_cast<int>(v))) fail(key, "expected an integer");
-    return static_cast<int>(v);
-  }
-
-  VecN joints(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != kDof) {
-      fail(key, "expected a list of " + std::to_string(kDof) + " numbers");
-    }
-    VecN v;
-    for (int i = 0; i < kDof; ++i) {
-      v(i) = number(node[static_cast<std::size_t>(i)], key + "[" + std::to_string(i) + "]");
-    }
-    return v;
-  }
-
- private:
-  std::string source_;
-};
-
-TaskKind taskKind(const Reader& r, const YAML::Node& node, const std::string& key) {
+TaskKind taskKind(const YamlReader& r, const YAML::Node& node, const std::string& key) {
   const std::string name = node.IsScalar() ? node.Scalar() : "";
   for (TaskKind k : {TaskKind::kClikPose, TaskKind::kClikPosition, TaskKind::kClikOrientation,
                      TaskKind::kJointRange, TaskKind::kPosture, TaskKind::kManipulability,
@@ -83,13 +26,8 @@ bool needsGain(TaskKind k) {
 
 StackSettings parseStackSettings(const std::string& yaml, const std::string& source,
                                  const Model& model) {
-  const Reader r(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ": not valid YAML: " + e.what());
-  }
+  const YamlReader r(source);
+  const YAML::Node root = r.parse(yaml);
   r.onlyKeys(root, "", {"dt", "qdd_max", "solver", "levels"});
   StackSettings s;
   s.dt = r.number(r.required(root, "dt", "dt"), "dt");
@@ -144,11 +82,7 @@ StackSettings parseStackSettings(const std::string& yaml, const std::string& sou
 }
 
 StackSettings loadStackSettings(const std::string& path, const Model& model) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the configuration file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseStackSettings(text.str(), path, model);
+  return parseStackSettings(YamlReader::readFile(path), path, model);
 }
 
 }  // namespace teleloco

@@ -3,17 +3,12 @@
 /// Start-up loading of StackSettings from YAML (yaml-cpp). Throws ConfigError naming the file,
 /// the key and the problem (missing, wrong type, out of range, unknown); never call it per tick.
 
-#include <stdexcept>
 #include <string>
 
+#include "control/config/config_error.h"
 #include "control/hqp/stack.h"
 
 namespace teleloco {
-
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Reads the file at path. The model supplies the joint limits the posture is checked against.
 StackSettings loadStackSettings(const std::string& path, const Model& model);

@@ -4,8 +4,9 @@
 /// holds the handle around the pivot (eqs. 2–3) and the handle's displacement drives the base;
 /// in manipulation the leader is free (g + C q̇) and the handle drives the follower's tip
 /// (eq. 4). Switches are bumpless: the leader's torque blends between the two laws over the
-/// ramp time, entering manipulation anchors the reference at the follower's current tip, and the base's
-/// desired twist drops to zero outside locomotion for the base limiter to ramp down.
+/// ramp time, entering manipulation starts a new anchoring (the robot composes the handle's offset
+/// with its own tip pose there, hal::LinkInterface::kArm), and the base's desired twist drops to
+/// zero outside locomotion for the base limiter to ramp down.
 
 #include "control/interfaces/leader_arm.h"
 #include "control/interfaces/mode_manager.h"
@@ -23,18 +24,19 @@ class ArmTeleoperation {
         pivot_(pivot),
         map_(alignment, scale) {}
 
-  /// leader: its model data at the measured state (with C and C_X); keys: this tick's requests;
-  /// follower_tip: the follower's tip pose now (for anchoring).
-  void update(const Data& leader, const ModeRequest& keys, const Pose& follower_tip, double dt);
+  /// leader: its model data at the measured state (with C and C_X); keys: this tick's requests.
+  ModeChange update(const Data& leader, const ModeRequest& keys, double dt);
 
-  /// Start-up: the follower reference starts at the follower's tip, the handle's pose now is the
-  /// origin of its increments (so a system starting in locomotion sends a reference that holds).
-  void anchor(const Pose& follower_tip, const Pose& handle) { map_.anchor(follower_tip, handle); }
+  /// A new anchoring (start-up, a re-engage): the handle's pose now is the offset's origin.
+  void anchor(const Pose& handle) { map_.anchor(handle); }
 
   const ModeManager& modes() const { return modes_; }
   const VecN& leaderTorque() const { return leader_.torque(); }
   const Vec3& baseTwist() const { return base_twist_; }
-  const Pose& reference() const { return map_.reference(); }
+  /// The handle's motion since the anchoring, arm root frame (HandleToFollower::update).
+  const Pose& offset() const { return map_.offset(); }
+  /// The offset's velocity (eq. 7's feed-forward), arm root frame; zero outside manipulation.
+  const Vec6& twist() const { return twist_; }
 
  private:
   ModeManager modes_;
@@ -43,6 +45,7 @@ class ArmTeleoperation {
   PivotReference pivot_;
   HandleToFollower map_;
   Vec3 base_twist_ = Vec3::Zero();
+  Vec6 twist_ = Vec6::Zero();
 };
 
 }  // namespace teleloco

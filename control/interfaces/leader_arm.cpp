@@ -41,18 +41,23 @@ Vec3 HandleVelocityPlanner::twist(const Vec3& d) const {
   return v;
 }
 
-void HandleToFollower::anchor(const Pose& follower_tip, const Pose& handle) {
-  reference_ = follower_tip;
+void HandleToFollower::anchor(const Pose& handle) {
+  offset_ = Pose{};
   last_handle_ = handle.p;
-  // R_ref = A R_handle Rₒ with Rₒ chosen so that R_ref is the follower's orientation now.
-  orientation_offset_ = (alignment_ * handle.R).transpose() * follower_tip.R;
+  anchor_rotation_ = alignment_ * handle.R;
 }
 
 const Pose& HandleToFollower::update(const Pose& handle) {
-  reference_.p += scale_ * (alignment_ * (handle.p - last_handle_));
+  offset_.p += scale_ * (alignment_ * (handle.p - last_handle_));
   last_handle_ = handle.p;
-  reference_.R = alignment_ * handle.R * orientation_offset_;
-  return reference_;
+  offset_.R = alignment_ * handle.R * anchor_rotation_.transpose();  // A R_h (A R_h0)ᵀ
+  return offset_;
+}
+
+Vec6 HandleToFollower::twist(const Vec6& handle_twist) const {
+  Vec6 out;
+  out << scale_ * (alignment_ * handle_twist.head<3>()), alignment_ * handle_twist.tail<3>();
+  return out;
 }
 
 }  // namespace teleloco

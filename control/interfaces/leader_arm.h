@@ -63,28 +63,32 @@ struct HandleVelocityPlanner {
   Vec3 twist(const Vec3& translation) const;
 };
 
-/// Eq. 4: the follower's end-effector reference from the leader's handle, through a fixed
-/// leader-to-follower alignment and a motion scale. Translation follows the handle's increments
-/// (scaled); orientation follows the handle's absolute orientation, offset once at anchor()
-/// so that entering manipulation causes no jump.
+/// Eq. 4 at the station: the follower's end-effector motion from the leader's handle, through a
+/// fixed leader-to-follower alignment and a motion scale, as an offset since the anchoring.
+/// Translation follows the handle's increments (scaled); orientation follows the handle's
+/// absolute orientation relative to the one at anchor(), so that entering manipulation causes no
+/// jump.
 class HandleToFollower {
  public:
   HandleToFollower(const Mat3& alignment, double scale) : alignment_(alignment), scale_(scale) {}
 
-  /// Re-anchors: the follower reference becomes its current pose, the handle's current pose
-  /// the origin of the increments.
-  void anchor(const Pose& follower_tip, const Pose& handle);
+  /// A new anchoring: the handle's pose now is the origin of the offset.
+  void anchor(const Pose& handle);
 
-  /// The follower reference for the handle's pose this tick.
+  /// The offset for the handle's pose this tick: Δp = s A (p_h − p_h0) (the sum of eq. 4's
+  /// increments) and ΔR = A R_h R_h0ᵀ Aᵀ, both in the follower's arm root frame. The robot
+  /// applies it to its own anchor: p_ref = p_anchor + Δp, R_ref = ΔR R_anchor.
   const Pose& update(const Pose& handle);
-  const Pose& reference() const { return reference_; }
+  const Pose& offset() const { return offset_; }
+  /// The handle's twist (J q̇) mapped the same way: (s A v, A ω), arm root frame.
+  Vec6 twist(const Vec6& handle_twist) const;
 
  private:
   Mat3 alignment_;
   double scale_;
-  Mat3 orientation_offset_ = Mat3::Identity();
+  Mat3 anchor_rotation_ = Mat3::Identity();  ///< A R_h0
   Vec3 last_handle_ = Vec3::Zero();
-  Pose reference_;
+  Pose offset_;
 };
 
 }  // namespace teleloco

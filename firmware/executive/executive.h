@@ -16,6 +16,27 @@
 
 namespace teleloco::exec {
 
+/// The cyclic loop on absolute deadlines, for anything that has tick(), finished() and idle():
+/// tick, stop once finished() or after max_ticks, idle() (not timed), sleep on the injected clock
+/// to the next deadline. Returns the ticks run; `late` counts ticks that ran past their slot
+/// (real time only). One loop for the executive and for compositions of several (lockstep).
+template <class Ticker>
+std::uint64_t runOnDeadlines(hal::Clock& clock, hal::Nanoseconds period, std::uint64_t max_ticks, Ticker& ticker,
+                             std::uint64_t& late) {
+  hal::Nanoseconds deadline = clock.now();
+  std::uint64_t ticks = 0;
+  while (ticks < max_ticks) {
+    ticker.tick();
+    ++ticks;
+    if (ticker.finished()) break;
+    deadline += period;
+    if (clock.now() > deadline) ++late;
+    ticker.idle();
+    clock.sleepUntil(deadline);
+  }
+  return ticks;
+}
+
 /// What System must offer besides its tasks: finished() ends the run (checked after each tick),
 /// idle() runs in the sleep phase between ticks (not timed, not part of the tick: e.g. the
 /// simulation waits there for the log writer instead of dropping records).
@@ -56,17 +77,13 @@ class Executive {
 
   /// Runs ticks on absolute deadlines until system.finished() or max_ticks. Returns the ticks run.
   std::uint64_t run(std::uint64_t max_ticks) {
-    hal::Nanoseconds deadline = clock_.now();
-    const std::uint64_t first = ticks_;
-    while (ticks_ - first < max_ticks) {
-      tick();
-      if (system_.finished()) break;
-      deadline += period_;
-      if (clock_.now() > deadline) ++late_ticks_;  // real time only: the tick ran past its slot
-      system_.idle();
-      clock_.sleepUntil(deadline);
-    }
-    return ticks_ - first;
+    struct Ticker {
+      Executive& e;
+      void tick() { e.tick(); }
+      bool finished() const { return e.system_.finished(); }
+      void idle() { e.system_.idle(); }
+    } ticker{*this};
+    return runOnDeadlines(clock_, period_, max_ticks, ticker, late_ticks_);
   }
 
   const std::array<TaskTiming, N>& timing() const { return timing_; }

@@ -7,10 +7,17 @@
 
 namespace teleloco::simrun {
 
+const char* validate(const TrialLength& length) {
+  if (!(length.path_turns > 0.0 && length.path_turns <= 5.0)) return "path_turns must be in (0, 5]";
+  if (!(length.target_seconds > 0.0 && length.target_seconds <= 60.0)) return "target_seconds must be in (0, 60] s";
+  if (!(length.approach_scale > 0.0 && length.approach_scale <= 1.0)) return "approach_scale must be in (0, 1]";
+  return "";
+}
+
 SimExperiment::SimExperiment(const Model& model, sim::World& world, Experiment experiment,
                              const sim::SceneLayout& layout, sim::Conveyor& conveyor,
                              sim::Operator& op, sim::SimMouse* mouse, sim::SimKeyboard* keys,
-                             double time_limit)
+                             double time_limit, const TrialLength& length)
     : model_(model),
       world_(world),
       experiment_(experiment),
@@ -22,9 +29,13 @@ SimExperiment::SimExperiment(const Model& model, sim::World& world, Experiment e
       time_limit_(static_cast<hal::Nanoseconds>(std::llround(time_limit * 1e9))),
       conveyor_(conveyor) {
   if (experiment == Experiment::kPathTracking) {
-    path_.emplace(layout.table.path);
+    sim::PathTrackingRefereeSettings referee;
+    referee.turns = length.path_turns;
+    path_.emplace(layout.table.path, referee);
   } else {
-    target_.emplace(conveyor_);
+    sim::TargetSelectionRefereeSettings referee;
+    referee.duration = length.target_seconds;
+    target_.emplace(conveyor_, referee);
   }
 }
 

@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "control/model/data.h"
-#include "firmware/teleop/teleop_system.h"
+#include "firmware/teleop/robot_system.h"
 #include "sim_hal/devices/sim_clock.h"
 #include "sim_hal/devices/sim_inputs.h"
 #include "sim_hal/operator/path_tracking_referee.h"
@@ -19,6 +19,17 @@ namespace teleloco::simrun {
 
 enum class Experiment : unsigned char { kPathTracking, kTargetSelection };
 
+/// A trial's length: the paper's by default; shorter variants keep a hardware-in-the-loop CI run
+/// within minutes (issue #10 §4).
+struct TrialLength {
+  double path_turns = 5.0;       ///< turns of the circle to draw, (0, 5]
+  double target_seconds = 60.0;  ///< the target selection window [s], (0, 60]
+  double approach_scale = 1.0;   ///< (0, 1]: the base starts this fraction of its way from the table
+};
+
+/// Empty if usable, else what is wrong.
+const char* validate(const TrialLength& length);
+
 class SimExperiment final : public sim::Stepper, public exec::TruthSource {
  public:
   /// mouse / keys: the interface's input devices (one of them may be null); the referee is
@@ -26,7 +37,8 @@ class SimExperiment final : public sim::Stepper, public exec::TruthSource {
   /// conveyor: the scene's belt (the operator watches it too); everything must outlive this.
   SimExperiment(const Model& model, sim::World& world, Experiment experiment,
                 const sim::SceneLayout& layout, sim::Conveyor& conveyor, sim::Operator& op,
-                sim::SimMouse* mouse, sim::SimKeyboard* keys, double time_limit);
+                sim::SimMouse* mouse, sim::SimKeyboard* keys, double time_limit,
+                const TrialLength& length = {});
 
   hal::Nanoseconds stepSize() const override { return step_; }
   void step() override;

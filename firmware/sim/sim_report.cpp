@@ -56,11 +56,11 @@ std::string metricsJson(const SimRun& run, const SimSummary& summary) {
   j["real_time_factor"] = summary.wall_seconds > 0 ? summary.sim_seconds / summary.wall_seconds : 0.0;
   j["ticks"] = summary.ticks;
   j["log_records"] = summary.records;
-  j["dropped_records"] = run.system().droppedRecords();
-  j["faults"] = run.system().faults();
-  const Executive& exec = run.executive();
+  j["dropped_records"] = run.robot().droppedRecords();
+  j["faults"] = run.robot().faultsSeen();
+  const RobotExecutive& exec = run.executive();
   nlohmann::json timing = nlohmann::json::object();
-  for (std::size_t i = 0; i < exec::TeleopSystem::kTasks; ++i) {
+  for (std::size_t i = 0; i < exec::RobotSystem::kTasks; ++i) {
     const exec::TaskTiming& t = exec.timing()[i];
     timing[exec.table()[i].name] = {{"runs", t.runs},
                                     {"mean_us", t.meanMicroseconds()},
@@ -106,7 +106,7 @@ void printSummary(std::ostream& out, const SimRun& run, const SimSummary& summar
                 run.executive().tickTiming().meanMicroseconds(),
                 1e-3 * double(run.executive().tickTiming().max));
   row("executive tick", buffer);
-  row("faults", std::to_string(run.system().faults()));
+  row("faults", std::to_string(run.robot().faultsSeen()));
   row("outputs", o.out + "/{log.csv, metrics.json, *.png}");
 }
 

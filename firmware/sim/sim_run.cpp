@@ -15,54 +15,18 @@ namespace {
 constexpr int kExitBadInput = 1;
 constexpr int kExitModelError = 2;
 
-sim::WorldSettings worldSettings(const sim::SceneLayout& layout, const exec::TeleopSettings& t,
-                                 bool with_leader) {
-  sim::WorldSettings w;
-  w.geometry = t.geometry;
-  w.base_start = layout.base_start;
-  w.arm_mount = layout.arm_mount;
-  w.follower_q0 = layout.follower_q0;
-  w.with_leader = with_leader;
-  w.leader_root = layout.leader_root;
-  w.leader_q0 = layout.leader_q0;
-  return w;
-}
-
 exec::TeleopSettings teleopSettings(const SimOptions& options, const Model& model,
                                     const sim::SceneLayout& layout) {
-  exec::TeleopSettings t;
-  t.interface = options.interface;
-  t.manipulability = options.manipulability;
+  exec::TeleopSettings t = sceneSettings(model, layout, options.interface, options.manipulability);
   try {
-    t.stack = loadStackSettings(options.stack_config, model);
+    t.robot.stack = loadStackSettings(options.stack_config, model);
   } catch (const ConfigError& e) {
     throw StartupError(e.what(), kExitBadInput);
   }
-  // The leader's pivot is its tip at the stand's ergonomic posture, and that posture is the
-  // nullspace target (eq. 3).
-  Data data;
-  forwardKinematics(model, data, layout.leader_q0);
-  t.pivot.pose = data.oMtip;
-  t.leader_impedance.nullspace_posture = layout.leader_q0;
-  t.base_start = layout.base_start;
   return t;
 }
 
-sim::DeviceKnowledge deviceKnowledge(const exec::TeleopSettings& t) {
-  sim::DeviceKnowledge k;
-  k.mouse_axes = t.mouse_axes;
-  k.mouse_mapping = t.mouse_mapping;
-  k.handle_planner = t.handle_planner;
-  k.alignment = t.alignment;
-  k.scale = t.scale;
-  return k;
-}
-
 }  // namespace
-
-double defaultTimeLimit(Experiment experiment) {
-  return experiment == Experiment::kPathTracking ? 240.0 : 62.0;
-}
 
 SimRun::SimRun(const SimOptions& options) : options_(options) {
   try {
@@ -70,60 +34,53 @@ SimRun::SimRun(const SimOptions& options) : options_(options) {
   } catch (const ModelError& e) {
     throw StartupError(e.what(), kExitModelError);
   }
-  const bool path = options.experiment == Experiment::kPathTracking;
-  layout_ = path ? sim::pathTrackingLayout() : sim::targetSelectionLayout();
-  const exec::TeleopSettings settings = teleopSettings(options, *model_, layout_);
+  ExperimentOptions experiment;
+  experiment.experiment = options.experiment;
+  experiment.interface = options.interface;
+  experiment.seed = options.seed;
+  experiment.time_limit = options.time_limit;
+  experiment.length = options.length;
+  const exec::TeleopSettings settings =
+      teleopSettings(options, *model_, ExperimentRig::layoutFor(experiment));
   const bool arm = options.interface == exec::OperatorInterface::kArm;
 
   std::error_code error;
   std::filesystem::create_directories(options.out, error);
   if (error) throw StartupError(options.out + ": cannot create the output folder: " + error.message(), kExitBadInput);
-
   try {
-    world_ = std::make_unique<sim::World>(*model_, worldSettings(layout_, settings, arm));
+    rig_ = std::make_unique<ExperimentRig>(*model_, experiment, settings);
   } catch (const std::invalid_argument& e) {
     throw StartupError(std::string("world: ") + e.what(), kExitBadInput);
   }
-  sim::OperatorSettings human;
-  human.seed = options.seed;
-  const sim::InterfaceKind kind = arm ? sim::InterfaceKind::kArm : sim::InterfaceKind::kMouse;
-  if (arm) {
-    keys_ = std::make_unique<sim::SimKeyboard>();
-  } else {
-    mouse_ = std::make_unique<sim::SimMouse>();
-  }
-  conveyor_ = std::make_unique<sim::Conveyor>(layout_.conveyor);
-  const sim::DeviceKnowledge knowledge = deviceKnowledge(settings);
-  operator_ = path ? sim::makePathTrackingOperator(kind, human, knowledge, layout_)
-                   : sim::makeTargetSelectionOperator(kind, human, knowledge, layout_, *conveyor_);
-  const double limit =
-      options.time_limit > 0.0 ? options.time_limit : defaultTimeLimit(options.experiment);
-  experiment_ = std::make_unique<SimExperiment>(*model_, *world_, options.experiment, layout_,
-                                                *conveyor_, *operator_, mouse_.get(), keys_.get(),
-                                                limit);
-  clock_ = std::make_unique<sim::SimClock>(*experiment_);
+  if (!arm) station_keys_ = std::make_unique<sim::SimKeyboard>();
+  clock_ = std::make_unique<sim::SimClock>(rig_->experiment());
   executive_clock_ = clock_.get();
   if (options.realtime) {
     paced_clock_ = std::make_unique<sim::PacedClock>(*clock_, wall_clock_);
     executive_clock_ = paced_clock_.get();
   }
-  follower_ = std::make_unique<sim::SimArm>(*world_, sim::ArmSide::kFollower, *clock_);
-  if (arm) leader_ = std::make_unique<sim::SimArm>(*world_, sim::ArmSide::kLeader, *clock_);
-  base_ = std::make_unique<sim::SimBase>(*world_, *clock_);
+  follower_ = std::make_unique<sim::SimArm>(rig_->world(), sim::ArmSide::kFollower, *clock_);
+  if (arm) leader_ = std::make_unique<sim::SimArm>(rig_->world(), sim::ArmSide::kLeader, *clock_);
+  base_ = std::make_unique<sim::SimBase>(rig_->world(), *clock_);
   link_ = std::make_unique<sim::LoopbackLink>(options.link_latency);
   ring_ = std::make_unique<exec::TelemetryRing>();
   try {
     writer_ = std::make_unique<exec::CsvLogWriter>(logPath(), *ring_);
-    exec::TeleopDevices devices{*follower_, *base_, *link_, mouse_.get(), keys_.get(), leader_.get()};
-    system_ = std::make_unique<exec::TeleopSystem>(*model_, settings, devices, *ring_, experiment_.get());
-    executive_ = std::make_unique<Executive>(*executive_clock_, *system_, exec::TeleopSystem::frameTable(),
-                                             hal::kMillisecond, &hal::monotonicNow);
+    exec::StationDevices station{link_->station(), arm ? rig_->keys() : station_keys_.get(), rig_->mouse(),
+                                 leader_.get()};
+    exec::RobotDevices robot{*follower_, *base_, link_->robot()};
+    station_ = std::make_unique<exec::StationSystem>(*model_, settings.station, station);
+    robot_ = std::make_unique<exec::RobotSystem>(*model_, settings.robot, robot, *ring_, &rig_->experiment());
+    station_executive_ = std::make_unique<StationExecutive>(*executive_clock_, *station_, exec::StationSystem::frameTable(),
+                                                            hal::kMillisecond, &hal::monotonicNow);
+    robot_executive_ = std::make_unique<RobotExecutive>(*executive_clock_, *robot_, exec::RobotSystem::frameTable(),
+                                                        hal::kMillisecond, &hal::monotonicNow);
   } catch (const std::exception& e) {
     throw StartupError(e.what(), kExitBadInput);
   }
   // Lockstep: waiting for the log writer costs no simulated time, so no record is dropped. Paced
   // to the wall clock, the loop must never wait on the writer: a full ring drops (and counts).
-  system_->setWaitForTelemetry(!options.realtime);
+  robot_->setWaitForTelemetry(!options.realtime);
 }
 
 SimRun::~SimRun() {
@@ -132,7 +89,8 @@ SimRun::~SimRun() {
 
 void SimRun::start() {
   try {
-    system_->start();
+    station_->start(executive_clock_->now());
+    robot_->start(executive_clock_->now());
   } catch (const std::exception& e) {
     throw StartupError(e.what(), kExitBadInput);
   }
@@ -144,17 +102,18 @@ void SimRun::start() {
 
 SimSummary SimRun::runToEnd() {
   if (!started_) start();
-  const double limit =
-      options_.time_limit > 0.0 ? options_.time_limit : defaultTimeLimit(options_.experiment);
+  const double limit = rig_->timeLimit();
   const auto max_ticks = static_cast<std::uint64_t>(limit * 1000.0) + 1;
-  executive_->run(max_ticks);
+  std::uint64_t late = 0;
+  const std::uint64_t ticks = exec::runOnDeadlines(*executive_clock_, hal::kMillisecond, max_ticks, *this, late);
   const auto wall_end = std::chrono::steady_clock::now();
-  system_->stop();
+  robot_->stop();
+  station_->stop();
   writer_->stop();
   SimSummary summary;
   summary.sim_seconds = hal::toSeconds(clock_->now());
   summary.wall_seconds = std::chrono::duration<double>(wall_end - wall_start_).count();
-  summary.ticks = executive_->ticks();
+  summary.ticks = ticks;
   summary.records = writer_->written();
   return summary;
 }

@@ -14,9 +14,10 @@
 
 #include "control/model/model.h"
 #include "firmware/executive/executive.h"
-#include "firmware/sim/sim_experiment.h"
+#include "firmware/sim/experiment_rig.h"
 #include "firmware/telemetry/csv_log_writer.h"
-#include "firmware/teleop/teleop_system.h"
+#include "firmware/teleop/robot_system.h"
+#include "firmware/teleop/station_system.h"
 #include "sim_hal/devices/loopback_link.h"
 #include "sim_hal/devices/sim_arm.h"
 #include "sim_hal/devices/paced_clock.h"
@@ -34,8 +35,9 @@ struct SimOptions {
   std::string urdf;                      ///< the arm model (both arms)
   std::string stack_config;              ///< the follower's HQP stack (YAML)
   double time_limit = 0.0;               ///< [s]; 0: the experiment's own (240 s / 62 s)
-  int link_latency = 1;                  ///< leader → follower link latency [ticks]
+  int link_latency = 1;                  ///< station ↔ robot link latency each way [ticks]
   bool realtime = false;                 ///< pace the run to the wall clock (1 s per s)
+  TrialLength length{};                  ///< the paper's trials, or shorter variants
 };
 
 class StartupError : public std::runtime_error {
@@ -48,7 +50,8 @@ class StartupError : public std::runtime_error {
   int exit_code_;
 };
 
-using Executive = exec::Executive<exec::TeleopSystem, exec::TeleopSystem::kTasks>;
+using RobotExecutive = exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks>;
+using StationExecutive = exec::Executive<exec::StationSystem, exec::StationSystem::kTasks>;
 
 struct SimSummary {
   double sim_seconds = 0.0;
@@ -69,12 +72,25 @@ class SimRun {
 
   const SimOptions& options() const { return options_; }
   const Model& model() const { return *model_; }
-  const sim::SceneLayout& layout() const { return layout_; }
-  const SimExperiment& experiment() const { return *experiment_; }
-  const exec::TeleopSystem& system() const { return *system_; }
-  exec::TeleopSystem& system() { return *system_; }
-  const Executive& executive() const { return *executive_; }
-  Executive& executive() { return *executive_; }
+  const sim::SceneLayout& layout() const { return rig_->layout(); }
+  const SimExperiment& experiment() const { return rig_->experiment(); }
+  const exec::RobotSystem& robot() const { return *robot_; }
+  exec::RobotSystem& robot() { return *robot_; }
+  const exec::StationSystem& station() const { return *station_; }
+  exec::StationSystem& station() { return *station_; }
+  const RobotExecutive& executive() const { return *robot_executive_; }
+  RobotExecutive& executive() { return *robot_executive_; }
+  const StationExecutive& stationExecutive() const { return *station_executive_; }
+  sim::LoopbackLink& link() { return *link_; }
+
+  /// One tick of both sides, in lockstep: the station's, then the robot's (the link between
+  /// them delays by its latency either way).
+  void tick() {
+    station_executive_->tick();
+    robot_executive_->tick();
+  }
+  bool finished() const { return robot_->finished(); }
+  void idle() { robot_->idle(); }
   /// The executive's clock: the lockstep clock, or the paced one with options.realtime.
   hal::Clock& clock() { return *executive_clock_; }
   std::string logPath() const { return options_.out + "/log.csv"; }
@@ -82,13 +98,8 @@ class SimRun {
  private:
   SimOptions options_;
   std::unique_ptr<Model> model_;
-  sim::SceneLayout layout_;
-  std::unique_ptr<sim::World> world_;
-  std::unique_ptr<sim::SimMouse> mouse_;
-  std::unique_ptr<sim::SimKeyboard> keys_;
-  std::unique_ptr<sim::Conveyor> conveyor_;
-  std::unique_ptr<sim::Operator> operator_;
-  std::unique_ptr<SimExperiment> experiment_;
+  std::unique_ptr<ExperimentRig> rig_;
+  std::unique_ptr<sim::SimKeyboard> station_keys_;  ///< the mouse interface's engage key
   std::unique_ptr<sim::SimClock> clock_;
   hal::RealTimeClock wall_clock_;
   std::unique_ptr<sim::PacedClock> paced_clock_;
@@ -99,13 +110,13 @@ class SimRun {
   std::unique_ptr<sim::LoopbackLink> link_;
   std::unique_ptr<exec::TelemetryRing> ring_;
   std::unique_ptr<exec::CsvLogWriter> writer_;
-  std::unique_ptr<exec::TeleopSystem> system_;
-  std::unique_ptr<Executive> executive_;
+  std::unique_ptr<exec::StationSystem> station_;
+  std::unique_ptr<exec::RobotSystem> robot_;
+  std::unique_ptr<StationExecutive> station_executive_;
+  std::unique_ptr<RobotExecutive> robot_executive_;
   std::chrono::steady_clock::time_point wall_start_{};
   bool started_ = false;
 };
 
-/// The time limit used when options.time_limit is 0 [s].
-double defaultTimeLimit(Experiment experiment);
 
 }  // namespace teleloco::simrun

@@ -17,7 +17,11 @@ void visitColumns(const TelemetryRecord& r, Visitor&& v) {
   v("motion_mode", -1, r.motion_mode);
   v("hqp_status", -1, r.hqp_status);
   v("holding", -1, r.holding);
+  v("link_state", -1, r.link_state);
   v("faults", -1, r.faults);
+  v("epoch", -1, r.epoch);
+  v("reference_bounded", -1, r.reference_bounded);
+  v("joints_bounded", -1, r.joints_bounded);
   v("hqp_iterations", -1, r.hqp_iterations);
   group("base_twist", r.base_twist);
   group("wheel", r.wheels);
@@ -35,6 +39,8 @@ void visitColumns(const TelemetryRecord& r, Visitor&& v) {
   v("arm_success_rate", -1, r.arm_success_rate);
   v("arm_states_lost", -1, double(r.arm_states_lost));
   v("base_drive_error", -1, r.base_drive_error);
+  v("link_round_trip", -1, r.link_round_trip);
+  v("link_success_rate", -1, r.link_success_rate);
   group("truth_tip", r.truth_tip);
   group("truth_base", r.truth_base);
 }

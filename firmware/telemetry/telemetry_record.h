@@ -15,8 +15,12 @@ struct TelemetryRecord {
   std::uint8_t control_mode = 0;       ///< 0 locomotion, 1 manipulation
   std::uint8_t motion_mode = 0;        ///< 0 translation, 1 rotation
   std::uint8_t hqp_status = 0;         ///< hqp::Status
-  std::uint8_t holding = 0;            ///< 1: the follower holds its pose (safe state or not manipulating)
-  std::uint32_t faults = 0;            ///< the supervisor's fault bits
+  std::uint8_t holding = 0;            ///< 1: the robot holds (arm pose frozen, base ramping to zero)
+  std::uint8_t link_state = 0;         ///< the robot's view of the link (hal::LinkState)
+  std::uint32_t faults = 0;            ///< the supervisor's fault bits present this tick
+  std::uint32_t epoch = 0;             ///< the operator's anchoring in effect
+  std::uint8_t reference_bounded = 0;  ///< 1: the tip reference was held within its wind-up bound
+  std::uint8_t joints_bounded = 0;     ///< joints whose q_d was held within its lag bound
   std::int32_t hqp_iterations = 0;
   std::array<double, 3> base_twist{};  ///< commanded base twist after the limiter [m/s, rad/s]
   std::array<double, 4> wheels{};      ///< commanded wheel speeds [rad/s]
@@ -34,6 +38,8 @@ struct TelemetryRecord {
   double arm_success_rate = 1.0;       ///< follower arm link: commands received of the last 100 [1]
   std::uint64_t arm_states_lost = 0;   ///< follower arm link: states never received
   std::uint16_t base_drive_error = 0;  ///< the error code a wheel drive reported (EMCY), 0: none
+  double link_round_trip = 0.0;        ///< station↔robot link, smoothed round trip [s]
+  double link_success_rate = 0.0;      ///< fresh commands of the last 100 ticks [1]
   /// Simulation only: the world's ground truth (NaN on hardware).
   std::array<double, 3> truth_tip{};   ///< follower tip position, world frame [m]
   std::array<double, 3> truth_base{};  ///< base x, y [m], yaw [rad], world frame

@@ -11,30 +11,19 @@ using wire::ConstBytes;
 
 constexpr std::size_t kJointBytes = 8 * hal::kArmJoints;
 
-/// Writes the header and the checksum around a payload already in place.
-std::size_t seal(Bytes out, Kind kind, std::uint8_t version) {
-  const std::size_t size = messageSize(static_cast<std::uint8_t>(kind));
-  assert(out.size() >= size);
-  wire::putU16(out, 0, kMagic);
-  wire::putU8(out, 2, version);
-  wire::putU8(out, 3, static_cast<std::uint8_t>(kind));
-  wire::putU16(out, 4, static_cast<std::uint16_t>(size));
-  wire::putU32(out, size - kChecksumSize, wire::crc32(out.first(size - kChecksumSize)));
-  return size;
+/// The frame as this protocol expects a kind.
+wire::FrameSpec spec(Kind kind, bool any_version) {
+  return {static_cast<std::uint8_t>(kind), messageSize(static_cast<std::uint8_t>(kind)),
+          any_version ? std::nullopt : std::optional<std::uint8_t>(kVersion)};
 }
 
-/// Framing checks in the order of docs/protocols.md §1.8.
+std::size_t seal(Bytes out, Kind kind, std::uint8_t version) {
+  const auto byte = static_cast<std::uint8_t>(kind);
+  return wire::seal(out, byte, version, messageSize(byte));
+}
+
 DropReason checkFrame(ConstBytes in, Kind kind, bool any_version) {
-  if (in.size() < kHeaderSize) return DropReason::kShort;
-  DropReason reason = DropReason::kNone;
-  const std::size_t size = lengthFromHeader(in.first(kHeaderSize), kind, any_version, reason);
-  if (size == 0) return reason;
-  if (in.size() < size) return DropReason::kShort;
-  if (in.size() > size) return DropReason::kLong;
-  if (wire::getU32(in, size - kChecksumSize) != wire::crc32(in.first(size - kChecksumSize))) {
-    return DropReason::kBadChecksum;
-  }
-  return DropReason::kNone;
+  return wire::checkFrame(in, spec(kind, any_version));
 }
 
 void putJoints(Bytes out, std::size_t at, const hal::JointArray& values) {
@@ -65,38 +54,8 @@ std::size_t messageSize(std::uint8_t kind) {
   return 0;
 }
 
-const char* toString(DropReason reason) {
-  switch (reason) {
-    case DropReason::kNone: return "none";
-    case DropReason::kShort: return "short";
-    case DropReason::kLong: return "long";
-    case DropReason::kBadMagic: return "bad magic";
-    case DropReason::kBadVersion: return "bad version";
-    case DropReason::kBadKind: return "bad kind";
-    case DropReason::kBadLength: return "bad length";
-    case DropReason::kBadChecksum: return "bad checksum";
-    case DropReason::kNonFinite: return "non-finite";
-    case DropReason::kBadValue: return "bad value";
-    case DropReason::kStale: return "stale";
-    case DropReason::kCount: break;
-  }
-  return "unknown";
-}
-
-std::uint64_t DropCounters::total() const {
-  std::uint64_t sum = 0;
-  for (std::size_t i = 1; i < by_reason.size(); ++i) sum += by_reason[i];
-  return sum;
-}
-
 std::size_t lengthFromHeader(ConstBytes header, Kind expected, bool any_version, DropReason& reason) {
-  reason = DropReason::kNone;
-  if (header.size() < kHeaderSize) reason = DropReason::kShort;
-  else if (wire::getU16(header, 0) != kMagic) reason = DropReason::kBadMagic;
-  else if (!any_version && wire::getU8(header, 2) != kVersion) reason = DropReason::kBadVersion;
-  else if (wire::getU8(header, 3) != static_cast<std::uint8_t>(expected)) reason = DropReason::kBadKind;
-  else if (wire::getU16(header, 4) != messageSize(static_cast<std::uint8_t>(expected))) reason = DropReason::kBadLength;
-  return reason == DropReason::kNone ? messageSize(static_cast<std::uint8_t>(expected)) : 0;
+  return wire::lengthFromHeader(header, spec(expected, any_version), reason);
 }
 
 // ---- State: id 6, stamp 14, q 22, dq 78, tau_measured 134, tau_applied 190, errors 246,

@@ -4,7 +4,8 @@
 /// explicit encoders and decoders. One copy serves both ends — the controller's driver
 /// (hal/linux/udp_arm) and the arm emulator (sim_hal/devices/arm_server). Every decoder checks
 /// framing, version, length, checksum and values before it writes anything to its output, and
-/// names the reason when it drops a message. No allocation, no exceptions.
+/// names the reason when it drops a message. No allocation, no exceptions. The framing, the drop
+/// reasons and the id order are the ones every protocol shares (wire_frame.h), named here too.
 
 #include <array>
 #include <cstddef>
@@ -12,10 +13,11 @@
 
 #include "hal/arm.h"
 #include "hal/linux/wire_bytes.h"
+#include "hal/linux/wire_frame.h"
 
 namespace teleloco::armwire {
 
-inline constexpr std::uint16_t kMagic = 0x4C54;  ///< bytes 54 4C, "TL"
+using wire::kMagic;
 inline constexpr std::uint8_t kVersion = 1;
 inline constexpr std::uint16_t kDefaultPort = 47100;
 
@@ -28,8 +30,8 @@ enum class Kind : std::uint8_t {
   kReply = 0x13,
 };
 
-inline constexpr std::size_t kHeaderSize = 6;
-inline constexpr std::size_t kChecksumSize = 4;
+using wire::kHeaderSize;
+using wire::kChecksumSize;
 inline constexpr std::size_t kStateSize = 259;
 inline constexpr std::size_t kCommandSize = 75;
 inline constexpr std::size_t kConnectSize = 12;
@@ -95,30 +97,9 @@ struct ReplyMessage {
   ReplyStatus status = ReplyStatus::kDone;
 };
 
-/// Why a message was dropped (docs/protocols.md §1.8); kNone: accepted.
-enum class DropReason : std::uint8_t {
-  kNone,
-  kShort,
-  kLong,
-  kBadMagic,
-  kBadVersion,
-  kBadKind,
-  kBadLength,
-  kBadChecksum,
-  kNonFinite,
-  kBadValue,
-  kStale,
-  kCount,
-};
-const char* toString(DropReason reason);
-
-/// Dropped messages by reason.
-struct DropCounters {
-  std::array<std::uint64_t, static_cast<std::size_t>(DropReason::kCount)> by_reason{};
-  void count(DropReason reason) { ++by_reason[static_cast<std::size_t>(reason)]; }
-  std::uint64_t operator[](DropReason reason) const { return by_reason[static_cast<std::size_t>(reason)]; }
-  std::uint64_t total() const;
-};
+using wire::DropCounters;
+using wire::DropReason;
+using wire::toString;
 
 /// Encoders write exactly the kind's size into out (out.size() ≥ that size: the caller's
 /// contract, asserted) and return it.
@@ -141,7 +122,6 @@ DropReason decode(wire::ConstBytes in, ReplyMessage& out);
 /// read 6 bytes: the message's total length, or 0 with the reason.
 std::size_t lengthFromHeader(wire::ConstBytes header, Kind expected, bool any_version, DropReason& reason);
 
-/// Serial-number order of ids (RFC 1982 style): a is newer than b, across wrap-around.
-inline bool newer(std::uint64_t a, std::uint64_t b) { return static_cast<std::int64_t>(a - b) > 0; }
+using wire::newer;
 
 }  // namespace teleloco::armwire

@@ -21,7 +21,7 @@ namespace teleloco::evdev {
 inline constexpr std::uint16_t kEvSyn = 0x00, kEvKey = 0x01, kEvRel = 0x02, kEvAbs = 0x03;
 inline constexpr std::uint16_t kSynReport = 0, kSynDropped = 3;
 inline constexpr std::uint16_t kBtn0 = 0x100, kBtn1 = 0x101;
-inline constexpr std::uint16_t kKeyL = 38, kKeyM = 50, kKeySpace = 57;
+inline constexpr std::uint16_t kKeyL = 38, kKeyM = 50, kKeySpace = 57, kKeyE = 18;
 
 /// One event as the kernel delivers it, its time on CLOCK_MONOTONIC.
 struct Event {
@@ -83,8 +83,8 @@ class MouseEvents {
 };
 
 struct KeyEventSettings {
-  /// The key code for each hal::Key (locomotion, manipulation, motion mode).
-  std::array<std::uint16_t, hal::kKeyCount> codes{kKeyL, kKeyM, kKeySpace};
+  /// The key code for each hal::Key (locomotion, manipulation, motion mode, engage).
+  std::array<std::uint16_t, hal::kKeyCount> codes{kKeyL, kKeyM, kKeySpace, kKeyE};
 };
 
 class KeyEvents {

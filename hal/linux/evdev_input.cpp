@@ -77,8 +77,8 @@ void EvdevInputThread::run() {
 
 // ------------------------------------------------------------------------- the mouse
 
-EvdevMouse::EvdevMouse(EvdevMouseSettings settings)
-    : EvdevBackend(settings.input), settings_mouse_(std::move(settings)) {
+EvdevMouse::EvdevMouse(EvdevMouseSettings settings, const Clock* clock)
+    : EvdevBackend(settings.input, clock), settings_mouse_(std::move(settings)) {
   if (settings_mouse_.silence_timeout < kMillisecond) {
     throw std::invalid_argument(settings_mouse_.name + ": silence_timeout must be at least 1 ms");
   }
@@ -122,8 +122,8 @@ void EvdevMouse::checkCapabilities(evdev::Device& device) {
 
 // ------------------------------------------------------------------------- the keyboard
 
-EvdevKeyboard::EvdevKeyboard(EvdevKeyboardSettings settings)
-    : EvdevBackend(settings.input), settings_keys_(std::move(settings)) {
+EvdevKeyboard::EvdevKeyboard(EvdevKeyboardSettings settings, const Clock* clock)
+    : EvdevBackend(settings.input, clock), settings_keys_(std::move(settings)) {
   events_ = evdev::KeyEvents(settings_keys_.keys);
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 
+#include "hal/clock.h"
 #include "hal/keyboard.h"
 #include "hal/linux/evdev_device.h"
 #include "hal/linux/evdev_events.h"
@@ -118,7 +119,9 @@ class EvdevBackend : public LifecycleDevice<Interface>, protected EvdevInputThre
   using EvdevInputThread::unplugs;
 
  protected:
-  explicit EvdevBackend(EvdevInputSettings settings) : EvdevInputThread(std::move(settings)) {}
+  /// clock: the time line of the published stamps (nullptr: CLOCK_MONOTONIC, the kernel's).
+  EvdevBackend(EvdevInputSettings settings, const Clock* clock)
+      : EvdevInputThread(std::move(settings)), clock_(clock) {}
   ~EvdevBackend() override { stopThread(); }
 
   /// No deflection, no key held: the input's safe state.
@@ -128,11 +131,12 @@ class EvdevBackend : public LifecycleDevice<Interface>, protected EvdevInputThre
   void publish(Nanoseconds now) override {
     State s;
     events_.sample(now, s);
+    if (clock_) s.stamp = clock_->fromMonotonic(s.stamp);
     latest_.publish(s);
   }
   void onUnplug(Nanoseconds now) override {
     State s;
-    s.stamp = now;
+    s.stamp = clock_ ? clock_->fromMonotonic(now) : now;
     s.faults = kFaultLinkLost;
     latest_.publish(s);
   }
@@ -140,6 +144,7 @@ class EvdevBackend : public LifecycleDevice<Interface>, protected EvdevInputThre
   Events events_;  // the reader thread's (and checkCapabilities', before the thread starts)
 
  private:
+  const Clock* clock_;
   LatestValue<State> latest_;
   State state_{};  // the loop's
 };
@@ -153,7 +158,8 @@ struct EvdevMouseSettings {
 
 class EvdevMouse final : public EvdevBackend<Mouse, MouseState, evdev::MouseEvents> {
  public:
-  explicit EvdevMouse(EvdevMouseSettings settings);
+  /// clock: the time line of its stamps (nullptr: CLOCK_MONOTONIC).
+  explicit EvdevMouse(EvdevMouseSettings settings, const Clock* clock = nullptr);
   ~EvdevMouse() override { stopThread(); }
   const char* name() const override { return settings_mouse_.name.c_str(); }
   evdev::AxisKind axisKind() const { return kind_; }
@@ -174,7 +180,7 @@ struct EvdevKeyboardSettings {
 
 class EvdevKeyboard final : public EvdevBackend<Keyboard, KeyState, evdev::KeyEvents> {
  public:
-  explicit EvdevKeyboard(EvdevKeyboardSettings settings);
+  explicit EvdevKeyboard(EvdevKeyboardSettings settings, const Clock* clock = nullptr);
   ~EvdevKeyboard() override { stopThread(); }
   const char* name() const override { return settings_keys_.name.c_str(); }
 

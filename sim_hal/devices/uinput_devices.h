@@ -90,7 +90,7 @@ class UinputMouse {
 
 struct UinputKeyboardSettings {
   std::string name = "teleloco test keyboard";
-  std::array<std::uint16_t, 3> keys{KEY_L, KEY_M, KEY_SPACE};  ///< the EV_KEY codes it has
+  std::array<std::uint16_t, hal::kKeyCount> keys{KEY_L, KEY_M, KEY_SPACE, KEY_E};  ///< the EV_KEY codes it has
 };
 
 /// A virtual keyboard with the settings' keys only (BUS_VIRTUAL, no EV_REP: the kernel's

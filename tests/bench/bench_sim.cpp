@@ -42,7 +42,7 @@ void simulate(benchmark::State& state, simrun::Experiment experiment, exec::Oper
     state.counters["tick_mean_us"] = tick.meanMicroseconds();
     rows().push_back({std::string(simrun::toString(experiment)) + " / " + simrun::toString(interface),
                       rtf, tick.meanMicroseconds(), 1e-3 * double(tick.max),
-                      timing[4].meanMicroseconds(), timing[2].meanMicroseconds()});
+                      timing[3].meanMicroseconds(), run.stationExecutive().timing()[2].meanMicroseconds()});
   }
 }
 

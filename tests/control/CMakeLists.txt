@@ -24,11 +24,11 @@ endif()
 
 teleloco_add_test(test_interfaces
   SOURCES interfaces/test_mouse_interface.cpp interfaces/test_leader_arm.cpp
-          interfaces/test_mode_switching.cpp
+          interfaces/test_mode_switching.cpp interfaces/test_operator_reference.cpp
   LIBS teleloco_interfaces teleloco_follower teleloco_urdf)
 
 teleloco_add_test(test_follower
-  SOURCES follower/test_follower.cpp
+  SOURCES follower/test_follower.cpp follower/test_follower_arm.cpp follower/test_torque_safety.cpp
   LIBS teleloco_follower teleloco_urdf)
 
 teleloco_add_test(test_metrics

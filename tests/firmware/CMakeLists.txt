@@ -11,7 +11,7 @@ target_compile_definitions(test_firmware PRIVATE TELELOCO_EXECUTABLE="$<TARGET_F
 add_dependencies(test_firmware teleloco)
 
 # The executive, the telemetry path and the simulated link and clock.
-teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp test_teleop_system.cpp
+teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp test_teleop_pair.cpp test_link_supervisor.cpp
   LIBS teleloco_executive teleloco_sim_devices teleloco_hal_linux teleloco_urdf)
 
 # `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons).

@@ -34,7 +34,7 @@ class FakeArm final : public FakeDevice<hal::Arm> {
     if (!lifecycle_.active()) return hal::Status::kError;
     s = state;
     s.stamp = frozen ? frozen_stamp : clock_.now();
-    if (!frozen) ++sequence;
+    if (!frozen && !repeat) ++sequence;
     s.sequence = sequence;
     return hal::Status::kOk;
   }
@@ -47,6 +47,7 @@ class FakeArm final : public FakeDevice<hal::Arm> {
   hal::ArmState state{};
   hal::ArmCommand command{};
   bool frozen = false;  // the state stops updating (a stale driver)
+  bool repeat = false;  // fresh stamps, but the same sequence number (a driver that repeats itself)
   hal::Nanoseconds frozen_stamp = 0;
   std::uint64_t sequence = 0;
   int writes = 0;
@@ -63,6 +64,7 @@ class FakeBase final : public FakeDevice<hal::Base> {
     ++reads;
     s.wheel_velocity = command.wheel_velocity;  // an ideal drive
     s.stamp = clock_.now();
+    s.faults = fault_bits;
     return hal::Status::kOk;
   }
   hal::Status write(const hal::BaseCommand& c) override {
@@ -74,6 +76,7 @@ class FakeBase final : public FakeDevice<hal::Base> {
   hal::BaseCommand command{};
   int reads = 0;
   int writes = 0;
+  std::uint32_t fault_bits = 0;  // reported with every state
 
  private:
   const hal::Clock& clock_;

@@ -136,6 +136,22 @@ TEST(RealTimeClock, SleepsUntilAnAbsoluteDeadline) {
   EXPECT_GE(clock.now(), past);
 }
 
+TEST(ScaledClock, RunsAtItsScaleAndSleepsToItsOwnDeadlines) {
+  hal::ScaledClock clock(0.25);
+  EXPECT_LT(clock.now(), hal::kMillisecond) << "it starts at its origin";
+  const hal::Nanoseconds wall_start = hal::monotonicNow();
+  hal::Nanoseconds deadline = clock.now();
+  for (int i = 0; i < 10; ++i) {
+    deadline += hal::kMillisecond;
+    clock.sleepUntil(deadline);
+    EXPECT_GE(clock.now(), deadline);
+  }
+  // 10 ms of its time took at least 40 ms of real time.
+  EXPECT_GE(hal::monotonicNow() - wall_start, 40 * hal::kMillisecond - hal::kMillisecond / 4);
+  EXPECT_THROW(hal::ScaledClock(0.0), std::invalid_argument);
+  EXPECT_THROW(hal::ScaledClock(1.5), std::invalid_argument);
+}
+
 TEST(TaskTiming, QuantileBoundFindsTheBucket) {
   TaskTiming t;
   for (int i = 0; i < 98; ++i) t.add(1'500, 10'000);  // [1, 2) µs

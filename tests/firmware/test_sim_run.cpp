@@ -54,20 +54,20 @@ TEST(SimRun, TheTickAllocatesNothingOverAWholeExperiment) {
       std::uint64_t ticks = 0;
       hal::Nanoseconds deadline = run.clock().now();
       const auto limit = std::uint64_t(simrun::defaultTimeLimit(experiment) * 1000.0);
-      while (ticks < limit && !run.system().finished()) {
+      while (ticks < limit && !run.finished()) {
         {
           AllocationGuard guard;
-          run.executive().tick();
+          run.tick();  // the station's tick and the robot's
           allocations += guard.count();
         }
         ++ticks;
         deadline += hal::kMillisecond;
-        run.system().idle();
+        run.idle();
         run.clock().sleepUntil(deadline);
       }
       EXPECT_EQ(allocations, 0u) << simrun::toString(experiment) << " / " << simrun::toString(interface);
       EXPECT_GT(ticks, 30'000u);
-      EXPECT_EQ(run.system().faults(), 0u);
+      EXPECT_EQ(run.robot().faultsSeen(), 0u);
     }
   }
 }
@@ -119,7 +119,7 @@ TEST(SimRun, PacedToTheWallClockTheSameCodeRunsInRealTime) {
   EXPECT_NEAR(s.sim_seconds, 0.3, 1e-9);
   EXPECT_GE(s.wall_seconds, 0.299);
   EXPECT_EQ(s.ticks, 301u);  // at 0, 1, …, 300 ms
-  EXPECT_EQ(run.system().faults(), 0u);
+  EXPECT_EQ(run.robot().faultsSeen(), 0u);
 }
 
 TEST(SimRun, BadStartUpInputIsAClearErrorBeforeAnythingRuns) {

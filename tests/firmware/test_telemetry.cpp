@@ -114,24 +114,44 @@ TEST(CsvLogWriter, AnUnwritablePathIsAClearError) {
   }
 }
 
-TEST(LoopbackLink, DeliversAfterItsLatency) {
+TEST(LoopbackLink, DeliversAfterItsLatencyBothWaysAndLosesOnRequest) {
   sim::LoopbackLink link(2);
-  ASSERT_EQ(link.configure(), hal::Status::kOk);
-  hal::LinkMessage out, in;
-  EXPECT_EQ(link.send(out), hal::Status::kError);  // not active yet
-  ASSERT_EQ(link.activate(), hal::Status::kOk);
-  // Each tick: send the tick's message, then receive.
+  hal::StationLink& station = link.station();
+  hal::RobotLink& robot = link.robot();
+  ASSERT_EQ(station.configure(), hal::Status::kOk);
+  ASSERT_EQ(robot.configure(), hal::Status::kOk);
+  hal::LinkCommand out, in;
+  EXPECT_EQ(station.send(out), hal::Status::kError);  // not active yet
+  ASSERT_EQ(station.activate(), hal::Status::kOk);
+  ASSERT_EQ(robot.activate(), hal::Status::kOk);
+  // Each tick: send the tick's message (its epoch says which), then receive.
   for (std::uint32_t tick = 0; tick < 10; ++tick) {
-    out.sequence = tick;
-    ASSERT_EQ(link.send(out), hal::Status::kOk);
-    const hal::Status got = link.receive(in);
+    out.epoch = tick;
+    ASSERT_EQ(station.send(out), hal::Status::kOk);
+    hal::LinkStatus status;
+    status.epoch = 100 + tick;
+    ASSERT_EQ(robot.send(status), hal::Status::kOk);
+    const hal::Status got = robot.receive(in);
+    hal::LinkStatus back;
+    const hal::Status got_back = station.receive(back);
     if (tick < 2) {
       EXPECT_EQ(got, hal::Status::kError);
+      EXPECT_EQ(got_back, hal::Status::kError);
     } else {
       ASSERT_EQ(got, hal::Status::kOk);
-      EXPECT_EQ(in.sequence, tick - 2);
+      EXPECT_EQ(in.epoch, tick - 2);
+      ASSERT_EQ(got_back, hal::Status::kOk);
+      EXPECT_EQ(back.epoch, 100 + tick - 2);
     }
   }
+  EXPECT_DOUBLE_EQ(robot.quality().round_trip, 4e-3);
+  link.commands().dropNext(3);
+  int received = 0;
+  for (int tick = 0; tick < 10; ++tick) {
+    ASSERT_EQ(station.send(out), hal::Status::kOk);
+    received += robot.receive(in) == hal::Status::kOk;
+  }
+  EXPECT_EQ(received, 7);
 }
 
 class CountingStepper final : public sim::Stepper {

@@ -16,6 +16,10 @@ class Clock {
   virtual Nanoseconds now() const = 0;
   /// Returns once now() ≥ deadline (at once if it already is).
   virtual void sleepUntil(Nanoseconds deadline) = 0;
+  /// This clock's time of a CLOCK_MONOTONIC instant [ns], for stamps the kernel takes (input
+  /// events). A clock whose time line is the computer's maps it (hal::ScaledClock); the default
+  /// is CLOCK_MONOTONIC itself. A simulated clock has no kernel stamps to map.
+  virtual Nanoseconds fromMonotonic(Nanoseconds t) const { return t; }
 };
 
 }  // namespace teleloco::hal

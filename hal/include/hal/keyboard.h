@@ -13,7 +13,8 @@ enum Key : std::uint8_t {
   kKeyLocomotion = 0,   ///< selects locomotion mode
   kKeyManipulation = 1, ///< selects manipulation mode
   kKeyMotionMode = 2,   ///< toggles translation / rotation
-  kKeyCount = 3,
+  kKeyEngage = 3,       ///< re-engages after the link or the robot recovered
+  kKeyCount = 4,
 };
 
 struct KeyState {

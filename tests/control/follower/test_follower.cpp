@@ -1,7 +1,9 @@
 // The follower's base kinematics and limits, and the arm's joint impedance safety stage.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
+#include <string>
 
 #include "control/base/mecanum.h"
 #include "control/follower/joint_impedance.h"
@@ -107,24 +109,91 @@ TEST_F(Impedance, EffortAndRateLimitsAndTheNanGuard) {
 }
 
 TEST_F(Impedance, JointReferenceIntegratesInsideTheLimits) {
-  JointReference ref(model_);
+  JointReference ref(model_, settings_.max_joint_lag);
   ref.reset(model_.q_max - VecN::Constant(0.001));
   const VecN qd = VecN::Constant(1.0);
-  for (int i = 0; i < 10; ++i) ref.integrate(qd, 1e-3);
+  const VecN q = model_.q_max;  // the arm is there already: the lag bound does not act
+  for (int i = 0; i < 10; ++i) ref.integrate(qd, q, 1e-3);
   EXPECT_EQ(ref.position(), model_.q_max);
-  ref.integrate(VecN::Constant(std::nan("")), 1e-3);  // ignored
+  EXPECT_EQ(ref.laggingJoints(), 0);
+  EXPECT_EQ(ref.velocity(), VecN::Zero());  // held at the limit: q_d does not move
+  ref.integrate(VecN::Constant(std::nan("")), q, 1e-3);  // ignored
   EXPECT_EQ(ref.position(), model_.q_max);
+  VecN bad_q = q;
+  bad_q(3) = std::nan("");
+  ref.integrate(-qd, bad_q, 1e-3);  // ignored too
+  EXPECT_EQ(ref.position(), model_.q_max);
+  ref.integrate(-qd, q, 0.0);  // and a step that is no step
+  EXPECT_EQ(ref.position(), model_.q_max);
+}
+
+TEST_F(Impedance, JointReferenceTracksFreelyWithinTheLag) {
+  JointReference ref(model_, settings_.max_joint_lag);
+  const VecN q0 = (VecN() << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finished();
+  ref.reset(q0);
+  const VecN qd = (VecN() << 1.0, -0.5, 0.2, 0.0, 0.3, -0.1, 2.0).finished();
+  VecN q = q0;
+  for (int i = 0; i < 1000; ++i) {
+    q += qd * 1e-3;  // the arm follows exactly
+    const VecN& q_d = ref.integrate(qd, q - 0.5 * qd * 1e-3, 1e-3);  // half a step behind
+    ASSERT_TRUE(q_d.isApprox(q, 1e-12)) << i;
+    ASSERT_EQ(ref.velocity(), qd);
+    ASSERT_EQ(ref.laggingJoints(), 0);
+  }
+}
+
+TEST_F(Impedance, JointReferenceHeldAtTheLagMovesWithTheArm) {
+  JointReference ref(model_, settings_.max_joint_lag);
+  const VecN q = (VecN() << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finished();
+  ref.reset(q);
+  const VecN qd = VecN::Constant(1.0);
+  for (int i = 0; i < 500; ++i) ref.integrate(qd, q, 1e-3);  // blocked at q
+  EXPECT_TRUE(ref.position().isApprox(q + settings_.max_joint_lag, 1e-15));
+  EXPECT_EQ(ref.laggingJoints(), kDof);
+  EXPECT_TRUE(ref.velocity().isZero(1e-12));  // held: no D q̇* pull either
+  // Pushed back by 0.01 rad while holding (q̇* = 0): q_d is dragged along, by exactly that.
+  ref.integrate(VecN::Zero(), q - VecN::Constant(0.01), 1e-3);
+  EXPECT_TRUE(ref.position().isApprox(q + settings_.max_joint_lag - VecN::Constant(0.01), 1e-12));
+  EXPECT_TRUE(ref.velocity().isApprox(VecN::Constant(-10.0), 1e-9));
+  EXPECT_EQ(ref.laggingJoints(), kDof);
+}
+
+TEST_F(Impedance, SettingsAreValidated) {
+  EXPECT_STREQ(validate(settings_), "");
+  JointImpedanceSettings s = settings_;
+  s.max_joint_lag(2) = 0.0;
+  EXPECT_STREQ(validate(s), "max_joint_lag must be positive and finite for every joint [rad]");
+  s.max_joint_lag(2) = std::nan("");
+  EXPECT_STRNE(validate(s), "");
+  s = settings_;
+  s.max_joint_lag(6) = std::numeric_limits<double>::infinity();
+  EXPECT_STRNE(validate(s), "");
+  s = settings_;
+  s.stiffness(0) = -1.0;
+  EXPECT_NE(std::string(validate(s)).find("stiffness"), std::string::npos);
+  s = settings_;
+  s.damping(1) = std::nan("");
+  EXPECT_NE(std::string(validate(s)).find("damping"), std::string::npos);
+  s = settings_;
+  s.torque_rate_max = 0.0;
+  EXPECT_NE(std::string(validate(s)).find("torque_rate_max"), std::string::npos);
+}
+
+TEST_F(Impedance, TheDefaultLagKeepsTheSpringWellInsideTheEffortLimits) {
+  // K · lag is the most the stiffness term can ask for: under half the Panda's effort limit.
+  const VecN spring = settings_.stiffness.cwiseProduct(settings_.max_joint_lag);
+  for (int j = 0; j < kDof; ++j) EXPECT_LE(spring(j), 0.45 * model_.tau_max(j)) << "joint " << j;
 }
 
 TEST_F(Impedance, ControllersAllocateNothing) {
   updateModel(model_, data_, VecN::Zero(), VecN::Zero());
   JointImpedanceController c(model_, settings_);
-  JointReference ref(model_);
+  JointReference ref(model_, settings_.max_joint_lag);
   BaseTwistLimiter base(MecanumGeometry{}, BaseLimits{});
   double checksum = 0.0;
   test::AllocationGuard guard;
   for (int i = 0; i < 10000; ++i) {
-    const VecN& q_d = ref.integrate(VecN::Constant(0.1), 1e-3);
+    const VecN& q_d = ref.integrate(VecN::Constant(0.1), VecN::Zero(), 1e-3);
     checksum += c.update(data_, VecN::Zero(), VecN::Zero(), q_d, VecN::Zero(), 1e-3)(0);
     checksum += base.update(Vec3(0.3, 0.1, 0.2), 1e-3)(0);
   }

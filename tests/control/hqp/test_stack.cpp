@@ -1,6 +1,10 @@
 // The paper's stack on the Panda model in a kinematic closed loop (the arm follows q̇* exactly).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "control/hqp/stack.h"
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
@@ -113,6 +117,60 @@ TEST(TaskStack, NearSingularTargetsGiveNoVelocitySpikes) {
   }
   EXPECT_LT(min_m, 0.03);  // it did get near the singularity
   EXPECT_TRUE(((loop.q - test::pandaModel().q_min).array() >= 0).all() && ((test::pandaModel().q_max - loop.q).array() >= 0).all());
+}
+
+TEST(TaskStack, TheBoxAndTheManipulabilityRowUseTheStepOfTheTick) {
+  // Configured for 1 ms, ticking at 2 ms, joint 1 just below its upper limit and moving
+  // towards it: the box is the 2 ms one, so q + q̇* Δt cannot pass q_max.
+  const Model& model = test::pandaModel();
+  const StackSettings s = StackSettings::paperDefaults();
+  ASSERT_EQ(s.dt, 1e-3);
+  TaskStack stack(model, s);
+  VecN q = kReady;
+  q(0) = model.q_max(0) - 1e-5;
+  const VecN qd_previous = VecN::Constant(0.005);
+  Data data;
+  updateModel(model, data, q, qd_previous);
+  TipReference ref;
+  ref.pose = data.oMtip;
+  const double dt = 2e-3;
+  const hqp::Result& r = stack.update(data, ref, qd_previous, dt);
+  ASSERT_EQ(r.status, hqp::Status::kOk);
+  // Eq. 17 for joint 1 at Δt = 2 ms, by hand: position, braking (v Δt + v²/(2a) = d), velocity
+  // and acceleration.
+  const double d = model.q_max(0) - q(0);
+  const double a = s.qdd_max(0);
+  const double braking = -a * dt + std::sqrt(a * a * dt * dt + 2.0 * a * d);
+  const double upper = std::min({d / dt, braking, model.qd_max(0), qd_previous(0) + a * dt});
+  EXPECT_NEAR(stack.box().upper(0), upper, 1e-15);
+  EXPECT_LE(q(0) + stack.box().upper(0) * dt, model.q_max(0));
+  EXPECT_LE(q(0) + r.x(0) * dt, model.q_max(0));
+  // Eq. 15's row, A = Δt ∇mᵀ scaled by sqrt(weight), after joint range's 7 rows of level 2.
+  const hqp::Level& level2 = stack.problem().levels[1];
+  ASSERT_EQ(level2.A.rows(), kDof + 1);
+  const double w = std::sqrt(s.levels[1].tasks[1].weight);
+  EXPECT_TRUE(level2.A.row(kDof).transpose().isApprox(w * dt * data.grad_m, 1e-12));
+  // The nominal update is the one at settings.dt.
+  TaskStack nominal(model, s);
+  nominal.update(data, ref, qd_previous);
+  const double upper_1ms = std::min({d / s.dt, -a * s.dt + std::sqrt(a * a * s.dt * s.dt + 2.0 * a * d),
+                                     model.qd_max(0), qd_previous(0) + a * s.dt});
+  EXPECT_NEAR(nominal.box().upper(0), upper_1ms, 1e-15);
+  EXPECT_GT(q(0) + upper_1ms * dt, model.q_max(0));  // why the tick's Δt matters
+}
+
+TEST(TaskStack, ABadStepIsRejected) {
+  TaskStack stack(test::pandaModel(), StackSettings::paperDefaults());
+  Data data;
+  updateModel(test::pandaModel(), data, kReady, VecN::Zero());
+  TipReference ref;
+  ref.pose = data.oMtip;
+  for (const double dt : {0.0, -1e-3, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    const hqp::Result& r = stack.update(data, ref, VecN::Zero(), dt);
+    EXPECT_EQ(r.status, hqp::Status::kInvalidProblem) << dt;
+    EXPECT_EQ(r.x, VecN::Zero()) << dt;
+  }
+  EXPECT_EQ(stack.update(data, ref, VecN::Zero(), 1e-3).status, hqp::Status::kOk);
 }
 
 TEST(TaskStack, UpdatesWithoutAllocating) {

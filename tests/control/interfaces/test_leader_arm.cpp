@@ -134,26 +134,33 @@ TEST(HandleVelocityPlanner, DeadZoneLinearAndSaturated) {
   EXPECT_TRUE(p.twist(Vec3(0.5, -0.5, 0.5)).isApprox(Vec3(0.5, -0.5, 0.6)));
 }
 
+// The station's half of eq. 4; the follower's pose composes with it on the robot as
+// p = p_anchor + Δp, R = ΔR R_anchor.
 TEST(HandleToFollower, AnchorsWithoutAJumpThenFollowsScaledAndAligned) {
   const Mat3 A = Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()).toRotationMatrix();
   HandleToFollower map(A, 0.5);
   Pose follower;
   follower.p = Vec3(0.4, 0.1, 0.3);
   follower.R = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
+  auto compose = [&](const Pose& offset) { return Pose{offset.R * follower.R, follower.p + offset.p}; };
   Pose handle;
   handle.p = Vec3(0.3, -0.2, 0.5);
   handle.R = Eigen::AngleAxisd(0.3, Vec3::UnitY()).toRotationMatrix();
-  map.anchor(follower, handle);
-  EXPECT_TRUE(map.update(handle).p.isApprox(follower.p));
-  EXPECT_TRUE(map.reference().R.isApprox(follower.R));
+  map.anchor(handle);
+  EXPECT_TRUE(compose(map.update(handle)).p.isApprox(follower.p));
+  EXPECT_TRUE(compose(map.offset()).R.isApprox(follower.R));
   // 2 cm along the leader's x: 1 cm along the follower's y (aligned by A, scaled by 0.5).
   handle.p.x() += 0.02;
-  EXPECT_TRUE(map.update(handle).p.isApprox(follower.p + Vec3(0, 0.01, 0)));
+  EXPECT_TRUE(compose(map.update(handle)).p.isApprox(follower.p + Vec3(0, 0.01, 0)));
   // A handle rotation about its own axis shows as the same relative rotation on the follower.
-  const Mat3 before = map.reference().R;
+  const Mat3 before = compose(map.offset()).R;
   const Mat3 turn = Eigen::AngleAxisd(0.2, Vec3::UnitZ()).toRotationMatrix();
   handle.R = turn * handle.R;
-  EXPECT_TRUE(map.update(handle).R.isApprox((A * turn * A.transpose()) * before));
+  EXPECT_TRUE(compose(map.update(handle)).R.isApprox((A * turn * A.transpose()) * before));
+  // The twist maps like the displacement: scaled and aligned, rotation aligned.
+  const Vec6 handle_twist = (Vec6() << 0.1, 0, 0, 0, 0, 0.4).finished();
+  const Vec6 expected = (Vec6() << 0, 0.05, 0, 0, 0, 0.4).finished();
+  EXPECT_TRUE(map.twist(handle_twist).isApprox(expected));
 }
 
 TEST_F(LeaderArm, AllocatesNothing) {
@@ -161,7 +168,7 @@ TEST_F(LeaderArm, AllocatesNothing) {
   LeaderArmController c(settings());
   HandleVelocityPlanner planner;
   HandleToFollower map(Mat3::Identity(), 1.0);
-  map.anchor(pivot.pose, pivot.pose);
+  map.anchor(pivot.pose);
   double checksum = 0.0;
   test::AllocationGuard guard;
   for (int i = 0; i < 10000; ++i) {

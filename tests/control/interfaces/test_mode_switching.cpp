@@ -4,6 +4,7 @@
 #include "control/base/mecanum.h"
 #include "control/interfaces/arm_teleoperation.h"
 #include "control/interfaces/mouse_teleoperation.h"
+#include "control/interfaces/operator_reference.h"
 #include "control/model/dynamics.h"
 #include "control/model/operational_space.h"
 #include "control/model/update.h"
@@ -30,22 +31,27 @@ TEST(ModeManager, ButtonsToggleAndKeysSelect) {
   EXPECT_TRUE(c.entered_manipulation);
 }
 
-/// Drives the mouse pipeline and the base limiter at 1 kHz (mouse at 50 Hz) with the stick
-/// held, switching modes every 0.5 s, and returns the largest per-tick change of the base twist
-/// and of the reference position.
+/// The robot's half, unbounded for these tests (the bound is tested on its own).
+constexpr ReferenceBounds kUnbounded{1.0, 3.0};
+
+/// Drives the mouse pipeline (the station's offset, the robot's composition) and the base limiter
+/// at 1 kHz (mouse at 50 Hz) with the stick held, switching modes every 0.5 s, and returns the
+/// largest per-tick change of the base twist and of the reference position.
 TEST(MouseTeleoperation, EverySwitchIsBumpless) {
   MotionAxisSettings axes;
   MouseMappingSettings mapping;
   Pose tip;
   tip.p = Vec3(0.5, 0.0, 0.4);
-  MouseTeleoperation mouse(axes, mapping, tip);
+  MouseTeleoperation mouse(axes, mapping, 0.02);
+  OperatorReference robot(kUnbounded);
+  robot.anchor(tip);
   BaseLimits limits;
   BaseTwistLimiter base(MecanumGeometry{}, limits);
   const Vec6 held = (Vec6() << 300, 120, 0, 0, 0, 200).finished();
   double largest_twist_step = 0.0;
   double largest_reference_step = 0.0;
   Vec3 previous_twist = Vec3::Zero();
-  Pose previous_reference = mouse.reference();
+  Pose previous_reference = robot.reference().pose;
   int switches = 0;
   for (int tick = 0; tick < 4000; ++tick) {
     if (tick % 20 == 0) {
@@ -53,16 +59,19 @@ TEST(MouseTeleoperation, EverySwitchIsBumpless) {
       request.toggle_control = tick % 500 == 0 && tick > 0;
       request.toggle_motion = tick % 1000 == 260;
       switches += request.toggle_control ? 1 : 0;
-      mouse.sample(held, request, tip);
+      if (mouse.sample(held, request).entered_manipulation) robot.anchor(tip);
+      if (mouse.modes().control() == ControlMode::kManipulation) {
+        robot.update(OffsetFrame::kAnchorTip, mouse.offset(), mouse.twist(), tip);
+      }
       // The follower tracks its reference (perfectly, for this test).
-      tip = mouse.reference();
+      tip = robot.reference().pose;
     }
     const Vec3& v = base.update(mouse.baseTwist(), 1e-3);
     largest_twist_step = std::max(largest_twist_step, (v - previous_twist).cwiseAbs().maxCoeff());
     largest_reference_step =
-        std::max(largest_reference_step, (mouse.reference().p - previous_reference.p).norm());
+        std::max(largest_reference_step, (robot.reference().pose.p - previous_reference.p).norm());
     previous_twist = v;
-    previous_reference = mouse.reference();
+    previous_reference = robot.reference().pose;
   }
   EXPECT_EQ(switches, 7);
   // The base never changes faster than its acceleration limit allows in one tick.
@@ -71,14 +80,18 @@ TEST(MouseTeleoperation, EverySwitchIsBumpless) {
   EXPECT_LE(largest_reference_step, mapping.step_translation * std::sqrt(3.0) + 1e-12);
 }
 
-TEST(MouseTeleoperation, EnteringManipulationReanchorsAtTheFollower) {
-  Pose tip;
-  tip.p = Vec3(0.5, 0.0, 0.4);
-  MouseTeleoperation mouse(MotionAxisSettings{}, MouseMappingSettings{}, tip);
-  Pose moved = tip;
-  moved.p += Vec3(0.2, -0.1, 0.05);  // the follower was moved while in locomotion
-  mouse.sample(Vec6::Zero(), {true, false, false, false}, moved);
-  EXPECT_TRUE(mouse.reference().p.isApprox(moved.p));
+TEST(MouseTeleoperation, EnteringManipulationStartsTheOffsetAgain) {
+  MouseTeleoperation mouse(MotionAxisSettings{}, MouseMappingSettings{}, 0.02);
+  mouse.sample(Vec6::Zero(), {true, false, false, false});  // manipulation
+  const Vec6 push = (Vec6() << 350, 0, 0, 0, 0, 0).finished();
+  for (int i = 0; i < 50; ++i) mouse.sample(push, {});
+  EXPECT_GT(mouse.offset().p.norm(), 0.05);
+  EXPECT_GT(mouse.twist().norm(), 0.1);
+  mouse.sample(Vec6::Zero(), {true, false, false, false});  // locomotion
+  EXPECT_EQ(mouse.twist(), Vec6::Zero());
+  EXPECT_TRUE(mouse.sample(Vec6::Zero(), {true, false, false, false}).entered_manipulation);
+  EXPECT_EQ(mouse.offset().p, Vec3::Zero());
+  EXPECT_TRUE(mouse.offset().R.isIdentity());
 }
 
 TEST(ArmTeleoperation, EverySwitchIsBumplessOnTheLeaderAndTheFollowerReference) {
@@ -97,8 +110,11 @@ TEST(ArmTeleoperation, EverySwitchIsBumplessOnTheLeaderAndTheFollowerReference) 
   follower_tip.p = Vec3(0.6, 0.0, 0.3);
   ArmTeleoperation arm(impedance, HandleVelocityPlanner{}, pivot, Mat3::Identity(), 1.0,
                        ControlMode::kManipulation);
+  OperatorReference robot(kUnbounded);
+  robot.anchor(follower_tip);
+  arm.anchor(leader.oMtip);
   BaseTwistLimiter base(MecanumGeometry{}, BaseLimits{});
-  arm.update(leader, {}, follower_tip, 1e-3);
+  arm.update(leader, {}, 1e-3);
   VecN previous_tau = arm.leaderTorque();
   Vec3 previous_twist = Vec3::Zero();
   double largest_tau_step = 0.0;
@@ -118,13 +134,17 @@ TEST(ArmTeleoperation, EverySwitchIsBumplessOnTheLeaderAndTheFollowerReference) 
       (arm.modes().control() == ControlMode::kLocomotion ? keys.select_manipulation
                                                           : keys.select_locomotion) = true;
     }
-    const Pose reference_before = arm.reference();
-    arm.update(leader, keys, follower_tip, 1e-3);
-    follower_tip = arm.reference();
+    const Pose reference_before = robot.reference().pose;
+    if (arm.update(leader, keys, 1e-3).entered_manipulation) robot.anchor(follower_tip);
+    if (arm.modes().control() == ControlMode::kManipulation) {
+      robot.update(OffsetFrame::kRoot, arm.offset(), arm.twist(), follower_tip);
+    }
+    follower_tip = robot.reference().pose;
     const Vec3& v = base.update(arm.baseTwist(), 1e-3);
     largest_tau_step = std::max(largest_tau_step, (arm.leaderTorque() - previous_tau).cwiseAbs().maxCoeff());
     largest_twist_step = std::max(largest_twist_step, (v - previous_twist).cwiseAbs().maxCoeff());
-    largest_reference_step = std::max(largest_reference_step, (arm.reference().p - reference_before.p).norm());
+    largest_reference_step =
+        std::max(largest_reference_step, (robot.reference().pose.p - reference_before.p).norm());
     previous_tau = arm.leaderTorque();
     previous_twist = v;
   }
@@ -137,15 +157,15 @@ TEST(ArmTeleoperation, EverySwitchIsBumplessOnTheLeaderAndTheFollowerReference) 
 }
 
 TEST(MouseTeleoperation, AllocatesNothing) {
-  MouseTeleoperation mouse(MotionAxisSettings{}, MouseMappingSettings{}, Pose{});
+  MouseTeleoperation mouse(MotionAxisSettings{}, MouseMappingSettings{}, 0.02);
   const Vec6 held = (Vec6() << 300, 120, 0, 0, 0, 200).finished();
   double checksum = 0.0;
   test::AllocationGuard guard;
   for (int i = 0; i < 10000; ++i) {
     ModeRequest r;
     r.toggle_control = i % 100 == 0;
-    mouse.sample(held, r, mouse.reference());
-    checksum += mouse.reference().p(0) + mouse.baseTwist()(0);
+    mouse.sample(held, r);
+    checksum += mouse.offset().p(0) + mouse.baseTwist()(0) + mouse.twist()(0);
   }
   EXPECT_EQ(guard.count(), 0u);
   EXPECT_TRUE(std::isfinite(checksum));

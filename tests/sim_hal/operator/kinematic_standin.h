@@ -13,6 +13,7 @@
 #include "control/interfaces/leader_arm.h"
 #include "control/interfaces/mode_manager.h"
 #include "control/interfaces/mouse_teleoperation.h"
+#include "control/interfaces/operator_reference.h"
 #include "sim_hal/operator/operator.h"
 
 namespace teleloco::sim::test {
@@ -35,8 +36,9 @@ class KinematicRig {
       : kind_(kind),
         device_(device),
         limiter_(MecanumGeometry{}, BaseLimits{}),
-        mouse_(device.mouse_axes, device.mouse_mapping, Pose{}),
-        map_(device.alignment, device.scale) {
+        mouse_(device.mouse_axes, device.mouse_mapping, 0.02),
+        map_(device.alignment, device.scale),
+        robot_(ReferenceBounds{1.0, 3.0}) {
     base_ = layout.base_start;
     mount_ = layout.arm_mount;
     tip_in_base_ = mount_ * tipInRoot();
@@ -45,6 +47,7 @@ class KinematicRig {
     handle_ = layout.leader_root * pivot_root_;
     tip_ = basePose() * tip_in_base_;
     reference_ = tip_;
+    robot_.anchor(tip_);
     fill(Vec3::Zero());
   }
 
@@ -63,11 +66,13 @@ class KinematicRig {
         ModeRequest request;
         request.toggle_control = toggle_pending_;
         toggle_pending_ = false;
-        mouse_.sample(counts, request, tip_);
+        if (mouse_.sample(counts, request).entered_manipulation) robot_.anchor(tip_);
       }
       mode_ = mouse_.modes().control();
       desired_twist = mouse_.baseTwist();
-      reference_ = mouse_.reference();
+      if (mode_ == ControlMode::kManipulation) {
+        reference_ = robot_.update(OffsetFrame::kAnchorTip, mouse_.offset(), mouse_.twist(), tip_).pose;
+      }
     } else {
       ModeRequest request;
       request.select_locomotion =
@@ -76,7 +81,10 @@ class KinematicRig {
           key_manip_.update((action.keys_held & kKeySelectManipulation) != 0, t_);
       const Pose root = truth_.leader_root;
       const ModeChange change = modes_.update(request);
-      if (change.entered_manipulation) map_.anchor(tip_, root.inverse() * handle_);
+      if (change.entered_manipulation) {
+        map_.anchor(root.inverse() * handle_);
+        robot_.anchor(tip_);
+      }
       mode_ = modes_.control();
       // The handle: a 2 kg point mass; the impedance holds it at the pivot in locomotion.
       Vec3 force = action.hand_wrench.head<3>() - 2.0 * handle_velocity_;
@@ -90,7 +98,7 @@ class KinematicRig {
       if (mode_ == ControlMode::kLocomotion) {
         desired_twist = device_.handle_planner.twist(in_root);
       } else {
-        reference_ = map_.update(root.inverse() * handle_);
+        reference_ = robot_.update(OffsetFrame::kRoot, map_.update(root.inverse() * handle_), Vec6::Zero(), tip_).pose;
       }
     }
     // Base: limited twist in the base frame, integrated in W.
@@ -139,6 +147,7 @@ class KinematicRig {
   BaseTwistLimiter limiter_;
   MouseTeleoperation mouse_;
   HandleToFollower map_;
+  OperatorReference robot_;  ///< the robot's half of eqs. 1 and 4
   ModeManager modes_;
   DebouncedButton button_;
   DebouncedButton key_loco_;

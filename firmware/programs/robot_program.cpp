@@ -1,0 +1,106 @@
+// `teleloco robot --config FILE`: the robot's computer — the follower arm over the arm protocol,
+// the base's four drives over CiA 402 on SocketCAN, the link to the station, the HQP and the
+// follower and base control with the supervisor, telemetry to CSV; one executive at 1 kHz with
+// the base's bus exchange in its own frame.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "control/model/urdf_loader.h"
+#include "firmware/executive/executive.h"
+#include "firmware/programs/program_commands.h"
+#include "firmware/programs/program_config.h"
+#include "firmware/programs/stop_signal.h"
+#include "firmware/teleop/robot_system.h"
+#include "hal/linux/realtime_clock.h"
+#include "hal/linux/socketcan.h"
+
+namespace teleloco::cli {
+namespace {
+
+struct RobotArguments {
+  std::string config;
+  std::string out = ".";
+};
+
+/// The end-of-run summary a HIL script reads (and a person, in the terminal).
+void writeSummary(const std::string& path, const exec::RobotSystem& robot, std::uint64_t ticks, std::uint64_t late,
+                  const hal::UdpArm& arm, const hal::Cia402Base& base, const hal::UdpRobotLink& link) {
+  std::ofstream out(path);
+  out << "{\n  \"ticks\": " << ticks << ",\n  \"late_ticks\": " << late << ",\n  \"faults_seen\": " << robot.faultsSeen()
+      << ",\n  \"faults_at_end\": " << robot.faults() << ",\n  \"link_state_at_end\": " << int(robot.linkState())
+      << ",\n  \"dropped_records\": " << robot.droppedRecords()
+      << ",\n  \"arm_states_lost\": " << arm.counters().states_lost
+      << ",\n  \"base_fault\": " << int(base.fault()) << ",\n  \"link_received\": " << link.counters().received
+      << ",\n  \"link_round_trip_s\": " << link.quality().round_trip << "\n}\n";
+}
+
+int runRobot(const RobotArguments& arguments) {
+  programs::RobotConfig config;
+  Model model;
+  try {
+    config = programs::loadRobotConfig(arguments.config);
+    model = loadUrdfModel(config.urdf);
+    config.control.stack = loadStackSettings(config.stack, model);
+  } catch (const ConfigError& e) {
+    std::cerr << "teleloco robot: " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const ModelError& e) {
+    std::cerr << "teleloco robot: " << e.what() << '\n';
+    return kExitModelError;
+  }
+  std::error_code error;
+  std::filesystem::create_directories(arguments.out, error);
+  if (error) {
+    std::cerr << "teleloco robot: " << arguments.out << ": cannot create the output folder: " << error.message() << '\n';
+    return kExitBadInput;
+  }
+  programs::installStopSignals();
+  try {
+    hal::ScaledClock clock(config.time.time_scale);
+    hal::UdpArm arm(config.arm, clock);
+    can::SocketCanTransport bus(config.can_interface);
+    hal::Cia402Base base(config.base, bus, clock);
+    hal::UdpRobotLink link(config.link, clock);
+    exec::TelemetryRing ring;
+    exec::CsvLogWriter writer(arguments.out + "/" + config.log, ring);
+    programs::StopCondition stop(clock, config.duration);
+    exec::RobotSystem robot(model, config.control, exec::RobotDevices{arm, base, link}, ring, &stop);
+    const int base_divider = static_cast<int>(config.base.cycle / hal::kMillisecond);
+    exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks> executive(
+        clock, robot, exec::RobotSystem::frameTable(base_divider), hal::kMillisecond, &hal::monotonicNow);
+    std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
+    robot.start(clock.now());
+    writer.start();
+    std::cerr << "teleloco robot: running\n";
+    const std::uint64_t ticks = executive.run(UINT64_MAX);
+    robot.stop();  // outputs safe first, then the files
+    writer.stop();
+    writeSummary(arguments.out + "/robot-summary.json", robot, ticks, executive.lateTicks(), arm, base, link);
+    std::cerr << "teleloco robot: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
+              << " ticks (" << executive.lateTicks() << " late), faults seen 0x" << std::hex << robot.faultsSeen()
+              << std::dec << ", " << writer.written() << " log records\n";
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::cerr << "teleloco robot: " << e.what() << '\n';
+    return kExitDeviceError;
+  }
+}
+
+}  // namespace
+
+Subcommand addRobotCommand(CLI::App& parent) {
+  CLI::App* app = parent.add_subcommand("robot", "Run the robot: follower arm, base, link, HQP and supervisor");
+  auto arguments = std::make_shared<RobotArguments>();
+  app->add_option("--config", arguments->config, "the robot's YAML file (config/hil/robot.yaml, config/templates)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app->add_option("--out", arguments->out, "folder for the telemetry and the summary (created)")->capture_default_str();
+  return {app, [arguments] { return runRobot(*arguments); }};
+}
+
+}  // namespace teleloco::cli

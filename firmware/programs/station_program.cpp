@@ -1,0 +1,180 @@
+// `teleloco station --config FILE`: the operator's station — the leader arm over the arm protocol
+// or the 3D mouse over evdev, the keys, the mode manager, the leader's controller, the link to the
+// robot; its own executive. A thread outside the loop shows the operator the state of the robot
+// on a terminal status line and logs it to CSV.
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "control/model/urdf_loader.h"
+#include "firmware/executive/executive.h"
+#include "firmware/programs/program_commands.h"
+#include "firmware/programs/program_config.h"
+#include "firmware/programs/stop_signal.h"
+#include "firmware/teleop/station_system.h"
+#include "hal/linux/evdev_input.h"
+#include "hal/linux/latest_value.h"
+#include "hal/linux/realtime_clock.h"
+
+namespace teleloco::cli {
+namespace {
+
+struct StationArguments {
+  std::string config;
+  std::string out = ".";
+};
+
+/// What the status thread shows, copied out of the loop after every tick (lock-free).
+struct StationSnapshot {
+  hal::Nanoseconds time = 0;
+  hal::LinkState state = hal::LinkState::kAwaitingEngage;
+  std::uint32_t epoch = 0;
+  bool engage_pending = false;
+  std::uint32_t station_faults = 0;
+  hal::LinkStatus robot{};
+  hal::LinkQuality quality{};
+};
+
+const char* stateName(hal::LinkState state) {
+  switch (state) {
+    case hal::LinkState::kLive: return "LIVE";
+    case hal::LinkState::kHolding: return "HOLDING";
+    case hal::LinkState::kLost: return "LOST (safe state)";
+    case hal::LinkState::kAwaitingEngage: return "WAITING: press engage";
+  }
+  return "?";
+}
+
+/// The loop as the deadline runner sees it: a tick of the station's executive, then the snapshot.
+struct StationTicker {
+  exec::Executive<exec::StationSystem, exec::StationSystem::kTasks>& executive;
+  exec::StationSystem& station;
+  hal::LinkEnd<hal::LinkCommand, hal::LinkStatus>& link;
+  const hal::Clock& clock;
+  programs::StopCondition& stop;
+  hal::LatestValue<StationSnapshot>& published;
+
+  void tick() {
+    executive.tick();
+    StationSnapshot s;
+    s.time = clock.now();
+    s.state = station.operatorState();
+    s.epoch = station.epoch();
+    s.engage_pending = station.engagePending();
+    s.station_faults = station.faults();
+    s.robot = station.robotStatus();
+    s.quality = link.quality();
+    published.publish(s);
+  }
+  bool finished() const { return stop.finished(); }
+  void idle() {}
+};
+
+/// Not real-time: every 100 ms a CSV line, every 200 ms the terminal line.
+void showStatus(hal::LatestValue<StationSnapshot>& published, const std::atomic<bool>& done, const std::string& log,
+                bool status_line) {
+  std::ofstream csv(log);
+  csv << "time,state,epoch,engage_pending,station_faults,robot_state,robot_epoch,robot_faults,robot_control_mode,"
+         "hqp_status,round_trip,success_rate\n";
+  const bool terminal = status_line && ::isatty(STDERR_FILENO) == 1;
+  StationSnapshot s;
+  for (int k = 0; !done.load(); ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (!published.take(s) && k > 0) continue;
+    csv << hal::toSeconds(s.time) << ',' << int(s.state) << ',' << s.epoch << ',' << int(s.engage_pending) << ','
+        << s.station_faults << ',' << int(s.robot.robot_state) << ',' << s.robot.epoch << ',' << s.robot.faults << ','
+        << int(s.robot.control_mode) << ',' << int(s.robot.hqp_status) << ',' << s.quality.round_trip << ','
+        << s.quality.success_rate << '\n';
+    if (terminal && k % 2 == 0) {
+      std::fprintf(stderr, "\r\033[K[station] %-22s epoch %u  robot: %s, %s, faults 0x%x  rtt %.1f ms  link %3.0f %%",
+                   stateName(s.state), s.epoch, stateName(s.robot.robot_state),
+                   s.robot.control_mode == 1 ? "manipulation" : "locomotion", s.robot.faults,
+                   1e3 * s.quality.round_trip, 100.0 * double(s.quality.success_rate));
+    }
+  }
+  if (terminal) std::fprintf(stderr, "\n");
+}
+
+int runStation(const StationArguments& arguments) {
+  programs::StationConfig config;
+  Model model;
+  try {
+    config = programs::loadStationConfig(arguments.config);
+    model = loadUrdfModel(config.urdf);
+  } catch (const ConfigError& e) {
+    std::cerr << "teleloco station: " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const ModelError& e) {
+    std::cerr << "teleloco station: " << e.what() << '\n';
+    return kExitModelError;
+  }
+  std::error_code error;
+  std::filesystem::create_directories(arguments.out, error);
+  if (error) {
+    std::cerr << "teleloco station: " << arguments.out << ": cannot create the output folder: " << error.message()
+              << '\n';
+    return kExitBadInput;
+  }
+  programs::installStopSignals();
+  try {
+    hal::ScaledClock clock(config.time.time_scale);
+    const bool arm = config.control.interface == exec::OperatorInterface::kArm;
+    std::unique_ptr<hal::UdpArm> leader;
+    std::unique_ptr<hal::EvdevMouse> mouse;
+    if (arm) {
+      leader = std::make_unique<hal::UdpArm>(config.leader, clock);
+    } else {
+      mouse = std::make_unique<hal::EvdevMouse>(config.mouse, &clock);
+    }
+    hal::EvdevKeyboard keys(config.keys, &clock);
+    hal::UdpStationLink link(config.link, clock);
+    exec::StationSystem station(model, config.control,
+                                exec::StationDevices{link, &keys, mouse.get(), leader.get()});
+    exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive(
+        clock, station, exec::StationSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
+    std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
+    station.start(clock.now());
+    programs::StopCondition stop(clock, config.duration);
+    hal::LatestValue<StationSnapshot> published;
+    std::atomic<bool> done{false};
+    std::thread status(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
+                       config.status_line);
+    StationTicker ticker{executive, station, link, clock, stop, published};
+    std::uint64_t late = 0;
+    const std::uint64_t ticks = exec::runOnDeadlines(clock, hal::kMillisecond, UINT64_MAX, ticker, late);
+    station.stop();  // the leader's output safe first, then the files
+    done = true;
+    status.join();
+    std::cerr << "teleloco station: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
+              << " ticks (" << late << " late), faults seen 0x" << std::hex << station.faultsSeen() << std::dec
+              << '\n';
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::cerr << "teleloco station: " << e.what() << '\n';
+    return kExitDeviceError;
+  }
+}
+
+}  // namespace
+
+Subcommand addStationCommand(CLI::App& parent) {
+  CLI::App* app =
+      parent.add_subcommand("station", "Run the operator's station: leader arm or 3D mouse, keys, link to the robot");
+  auto arguments = std::make_shared<StationArguments>();
+  app->add_option("--config", arguments->config, "the station's YAML file (config/hil/station.yaml, config/templates)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app->add_option("--out", arguments->out, "folder for the station's log (created)")->capture_default_str();
+  return {app, [arguments] { return runStation(*arguments); }};
+}
+
+}  // namespace teleloco::cli

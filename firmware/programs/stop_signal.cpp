@@ -1,0 +1,35 @@
+#include "firmware/programs/stop_signal.h"
+
+#include <csignal>
+#include <cmath>
+
+namespace teleloco::programs {
+namespace {
+
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
+
+extern "C" void onStopSignal(int signal) { g_signal.store(signal, std::memory_order_relaxed); }
+
+}  // namespace
+
+void installStopSignals() {
+  struct sigaction action {};
+  action.sa_handler = onStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  (void)sigaction(SIGINT, &action, nullptr);
+  (void)sigaction(SIGTERM, &action, nullptr);
+}
+
+bool stopRequested() { return g_signal.load(std::memory_order_relaxed) != 0; }
+int stopSignal() { return g_signal.load(std::memory_order_relaxed); }
+
+StopCondition::StopCondition(const hal::Clock& clock, double duration_seconds)
+    : clock_(clock),
+      end_(duration_seconds > 0.0 ? clock.now() + static_cast<hal::Nanoseconds>(std::llround(duration_seconds * 1e9))
+                                  : 0) {}
+
+bool StopCondition::finished() const { return stopRequested() || (end_ != 0 && clock_.now() >= end_); }
+
+}  // namespace teleloco::programs

@@ -1,0 +1,239 @@
+#include "firmware/teleop/robot_system.h"
+
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "control/hqp/tasks.h"
+#include "control/model/update.h"
+#include "firmware/teleop/device_bring_up.h"
+#include "firmware/teleop/teleop_util.h"
+
+namespace teleloco::exec {
+namespace {
+
+constexpr hal::Nanoseconds kTick = hal::kMillisecond;
+constexpr hal::Nanoseconds kMicro = 1000;
+/// A tick that starts this long after the one before is late (the overrun policy counts it).
+constexpr hal::Nanoseconds kLate = kTick + kTick / 2;
+
+}  // namespace
+
+RobotSystem::RobotSystem(const Model& model, const RobotSettings& settings, const RobotDevices& devices,
+                         TelemetryRing& ring, const TruthSource* truth)
+    : model_(model),
+      settings_(settings),
+      devices_(devices),
+      ring_(ring),
+      truth_(truth),
+      supervisor_(settings.link),
+      reference_(settings.reference_bounds),
+      follower_(model, settings.stack, settings.impedance),
+      base_limiter_(settings.geometry, settings.base_limits) {
+  if (const std::string problem = validate(settings.stack, model); !problem.empty()) {
+    throw std::invalid_argument("follower stack: " + problem);
+  }
+  if (const char* problem = validate(settings.impedance); *problem != '\0') {
+    throw std::invalid_argument(std::string("follower impedance: ") + problem);
+  }
+  if (const char* problem = validate(settings.reference_bounds); *problem != '\0') {
+    throw std::invalid_argument(std::string("robot: ") + problem);
+  }
+  if (const char* problem = validate(settings.link); *problem != '\0') {
+    throw std::invalid_argument(std::string("link: ") + problem);
+  }
+  if (settings.stale_timeout < 2 * kTick) throw std::invalid_argument("stale_timeout must be at least 2 ms");
+  if (settings.overrun_limit < 0 || settings.overrun_limit > 1000) {
+    throw std::invalid_argument("overrun_limit must be in [0, 1000] ticks");
+  }
+  follower_.setTaskEnabled(TaskKind::kManipulability, settings.manipulability);
+  follower_.setTaskEnabled(TaskKind::kDynamicManipulability, settings.manipulability);
+}
+
+void RobotSystem::start(hal::Nanoseconds now) {
+  bringUp(devices_.follower);
+  bringUp(devices_.base);
+  bringUp(devices_.link);
+  if (devices_.follower.read(follower_state_) != hal::Status::kOk || !finite(follower_state_.q)) {
+    throw std::runtime_error(std::string(devices_.follower.name()) + ": no valid first state");
+  }
+  last_follower_sequence_ = follower_state_.sequence;
+  updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
+  follower_.reset(follower_data_.q, toVec(follower_state_.tau_measured));
+  reference_.anchor(follower_data_.oMtip);
+  odometry_ = settings_.base_start;
+  supervisor_.start(now);
+}
+
+void RobotSystem::stop() {
+  bringDown(&devices_.follower);
+  bringDown(&devices_.base);
+  bringDown(&devices_.link);
+}
+
+RobotSystem::Table RobotSystem::frameTable(int base_divider) {
+  using S = RobotSystem;
+  return {{
+      {"read", 1, 0, 20 * kMicro, &S::readDevices},
+      {"base read", base_divider, 0, 20 * kMicro, &S::readBase},
+      {"link in", 1, 0, 20 * kMicro, &S::receiveCommand},
+      {"follower", 1, 0, 100 * kMicro, &S::followerControl},
+      {"base", 1, 0, 10 * kMicro, &S::baseControl},
+      {"write", 1, 0, 20 * kMicro, &S::writeDevices},
+      {"base write", base_divider, 0, 20 * kMicro, &S::writeBase},
+      {"link out", 1, 0, 20 * kMicro, &S::sendStatus},
+      {"telemetry", 10, 9, 20 * kMicro, &S::recordTelemetry},
+  }};
+}
+
+void RobotSystem::readDevices(hal::Nanoseconds now) {
+  faults_now_ = 0;
+  // One Δt for everything this tick, from the clock and clamped: a late tick must not make the
+  // integrators jump. The overrun policy tolerates overrun_limit late ticks in a row.
+  const hal::Nanoseconds elapsed = last_tick_ < 0 ? kTick : now - last_tick_;
+  last_tick_ = now;
+  dt_ = std::clamp(hal::toSeconds(elapsed), 0.5e-3, 5e-3);
+  late_in_row_ = elapsed > kLate ? late_in_row_ + 1 : 0;
+  fault(late_in_row_ <= settings_.overrun_limit, kFaultOverrun);
+
+  const bool ok = devices_.follower.read(follower_state_) == hal::Status::kOk && follower_state_.faults == 0 &&
+                  follower_state_.sequence > last_follower_sequence_ &&
+                  now - follower_state_.stamp <= settings_.stale_timeout && finite(follower_state_.q) &&
+                  finite(follower_state_.dq);
+  last_follower_sequence_ = std::max(last_follower_sequence_, follower_state_.sequence);
+  fault(ok, kFaultFollowerState);
+  if (ok) updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
+  fault(base_ok_, kFaultBaseState);
+}
+
+void RobotSystem::readBase(hal::Nanoseconds now) {
+  base_ok_ = devices_.base.read(base_state_) == hal::Status::kOk && base_state_.faults == 0 &&
+             now - base_state_.stamp <= settings_.stale_timeout;
+  fault(base_ok_, kFaultBaseState);
+}
+
+void RobotSystem::receiveCommand(hal::Nanoseconds now) {
+  hal::LinkCommand incoming;
+  const bool fresh = devices_.link.receive(incoming) == hal::Status::kOk;
+  if (fresh) {
+    command_ = incoming;
+    have_command_ = true;
+  }
+  // The link's own loss is the supervisor's input, not a reason to stay unhealthy.
+  const bool healthy = ((faults_now_ | faults_) & ~kFaultLink) == 0;
+  const bool engage = fresh && (command_.flags & hal::kLinkFlagEngage) != 0;
+  const hal::LinkState state = supervisor_.update(now, fresh, healthy, engage);
+  fault(supervisor_.age(now) <= settings_.link.lost, kFaultLink);
+
+  const bool station_live =
+      command_.station_state == hal::LinkState::kLive || (command_.flags & hal::kLinkFlagEngage) != 0;
+  const bool was_moving = moving_;
+  moving_ = have_command_ && state == hal::LinkState::kLive && station_live;
+  // Every start of motion and every new epoch anchors at the tip's measured pose: no jump.
+  if (moving_ && (!was_moving || command_.epoch != anchored_epoch_)) {
+    reference_.anchor(follower_data_.oMtip);
+    anchored_epoch_ = command_.epoch;
+  }
+  if (moving_ && command_.control_mode == 1) {
+    const OffsetFrame frame =
+        command_.interface == hal::LinkInterface::kMouse ? OffsetFrame::kAnchorTip : OffsetFrame::kRoot;
+    reference_.update(frame, unpackPose(command_.offset_position, command_.offset_quaternion),
+                      fromArray(command_.twist), follower_data_.oMtip);
+  } else {
+    reference_.hold();
+  }
+}
+
+void RobotSystem::followerControl(hal::Nanoseconds) {
+  const bool hold = !moving_ || faults_now_ != 0;
+  const VecN& tau = follower_.update(follower_data_, reference_.reference(), hold, dt_);
+  fault(follower_.fault() != FollowerFault::kSolver, kFaultSolver);
+  fault(follower_.fault() != FollowerFault::kTorque, kFaultTorque);
+  copyTo(follower_command_.tau, tau);
+  follower_command_.sequence = follower_state_.sequence;
+}
+
+void RobotSystem::baseControl(hal::Nanoseconds) {
+  const bool drive = moving_ && faults_now_ == 0 && command_.control_mode == 0;
+  const Vec3 desired = drive ? Vec3(fromArray(command_.base_twist)) : Vec3::Zero();
+  const Vec3& twist = base_limiter_.update(desired, dt_);
+  copyTo(base_command_.wheel_velocity, wheelSpeedsFromTwist(settings_.geometry, twist));
+
+  // Odometry from the measured wheels, integrated in the world frame.
+  measured_twist_ = twistFromWheelSpeeds(settings_.geometry, fromArray(base_state_.wheel_velocity));
+  const double c = std::cos(odometry_.z()), s = std::sin(odometry_.z());
+  odometry_ += dt_ * Vec3(c * measured_twist_.x() - s * measured_twist_.y(),
+                          s * measured_twist_.x() + c * measured_twist_.y(), measured_twist_.z());
+}
+
+void RobotSystem::writeDevices(hal::Nanoseconds) {
+  fault(devices_.follower.write(follower_command_) == hal::Status::kOk, kFaultWrite);
+}
+
+void RobotSystem::writeBase(hal::Nanoseconds) {
+  fault(devices_.base.write(base_command_) == hal::Status::kOk, kFaultWrite);
+}
+
+void RobotSystem::sendStatus(hal::Nanoseconds) {
+  faults_ = faults_now_;
+  faults_seen_ |= faults_now_;
+  hal::LinkStatus s;
+  packPose(follower_data_.oMtip, s.tip_position, s.tip_quaternion);
+  s.control_mode = command_.control_mode;
+  s.motion_mode = command_.motion_mode;
+  s.epoch = anchored_epoch_;
+  s.faults = faults_;
+  s.hqp_status = static_cast<std::uint8_t>(follower_.solverResult().status);
+  s.robot_state = supervisor_.state();
+  copyTo(s.base_twist, measured_twist_);
+  (void)devices_.link.send(s);  // a refused status is the station's loss to judge, on its clock
+}
+
+void RobotSystem::recordTelemetry(hal::Nanoseconds now) {
+  TelemetryRecord r;
+  r.time = now;
+  r.control_mode = command_.control_mode;
+  r.motion_mode = command_.motion_mode;
+  const hqp::Result& result = follower_.solverResult();
+  r.hqp_status = static_cast<std::uint8_t>(result.status);
+  r.holding = moving_ && faults_ == 0 ? 0 : 1;
+  r.link_state = static_cast<std::uint8_t>(supervisor_.state());
+  r.faults = faults_;
+  r.epoch = anchored_epoch_;
+  r.reference_bounded = reference_.bounded() ? 1 : 0;
+  r.joints_bounded = static_cast<std::uint8_t>(follower_.referenceBounded());
+  r.hqp_iterations = result.iterations;
+  copyTo(r.base_twist, base_limiter_.twist());
+  r.wheels = base_command_.wheel_velocity;
+  r.q = follower_state_.q;
+  copyTo(r.qd_star, follower_.velocityCommand());
+  r.tau = follower_command_.tau;
+  const Pose& tip = follower_data_.oMtip;
+  packPose(tip, r.tip, r.tip_quaternion);
+  const TipReference& reference = reference_.reference();
+  copyTo(r.reference, reference.pose.p);
+  copyTo(r.base_pose, odometry_);
+  r.manipulability = follower_data_.m;
+  r.error_position = (reference.pose.p - tip.p).norm();
+  r.error_rotation = orientationError(reference.pose.R, tip.R).norm();
+  for (std::size_t k = 0; k < r.objectives.size(); ++k) r.objectives[k] = result.objectives[k];
+  r.arm_success_rate = double(follower_state_.command_success_rate);
+  r.arm_states_lost = follower_state_.states_lost;
+  r.base_drive_error = base_state_.drive_error;
+  const hal::LinkQuality quality = devices_.link.quality();
+  r.link_round_trip = quality.round_trip;
+  r.link_success_rate = double(quality.success_rate);
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  r.truth_tip.fill(kNaN);
+  r.truth_base.fill(kNaN);
+  if (truth_) truth_->fill(r);
+  if (!ring_.push(r)) ++dropped_;
+}
+
+void RobotSystem::idle() {
+  // Leave room for the next record; the writer thread drains it meanwhile.
+  while (wait_for_telemetry_ && ring_.size() + 1 >= ring_.capacity()) std::this_thread::yield();
+}
+
+}  // namespace teleloco::exec

@@ -1,0 +1,151 @@
+#pragma once
+/// @file robot_system.h
+/// The robot as the stages of its executive's frame table, over HAL devices only:
+///   read (follower arm) → base read (its own frame) → link in (command, supervision, the tip
+///   reference) → follower arm (HQP + impedance) → base → write → base write → link out (status)
+///   → telemetry (decimated).
+/// The robot composes the operator's offsets with an anchor it measured itself
+/// (OperatorReference), so delay and loss never make the reference jump. Its supervisor follows
+/// the graded loss policy (LinkSupervisor): past T1 without a command it holds (the base ramps
+/// to zero, the arm holds its pose under impedance, q_d frozen); past T2, or on any fault, it is
+/// in the safe state (the same outputs, reported as a fault); once the cause is gone and commands
+/// are fresh, nothing moves until the operator re-engages, which anchors anew.
+
+#include <array>
+
+#include "control/base/mecanum.h"
+#include "control/follower/follower_arm.h"
+#include "control/interfaces/operator_reference.h"
+#include "control/model/data.h"
+#include "firmware/executive/frame_table.h"
+#include "firmware/telemetry/csv_log_writer.h"
+#include "firmware/teleop/link_supervisor.h"
+#include "firmware/teleop/teleop_settings.h"
+#include "hal/arm.h"
+#include "hal/base.h"
+#include "hal/link.h"
+
+namespace teleloco::exec {
+
+/// The robot supervisor's fault bits, present this tick (they clear when the cause does).
+enum SupervisorFault : std::uint32_t {
+  kFaultFollowerState = 1u << 0,  ///< follower state missing, repeated, stale, faulted or not finite
+  kFaultBaseState = 1u << 1,      ///< base state missing, stale or faulted
+  kFaultLink = 1u << 3,           ///< no fresh command for more than T2
+  kFaultSolver = 1u << 4,         ///< the HQP rejected its problem
+  kFaultTorque = 1u << 5,         ///< a non-finite torque command was caught
+  kFaultWrite = 1u << 6,          ///< a device refused a command
+  kFaultOverrun = 1u << 7,        ///< more late ticks in a row than the overrun limit
+};
+
+struct RobotDevices {
+  hal::Arm& follower;
+  hal::Base& base;
+  hal::RobotLink& link;
+};
+
+/// Optional source of extra telemetry from outside the loop's own knowledge (the simulator's
+/// ground truth); it must be allocation-free.
+class TruthSource {
+ public:
+  virtual ~TruthSource() = default;
+  virtual void fill(TelemetryRecord& record) const = 0;
+  /// True once the run should end (an experiment's referee is done).
+  virtual bool finished() const = 0;
+};
+
+class RobotSystem {
+ public:
+  static constexpr std::size_t kTasks = 9;
+  using Table = std::array<FrameTask<RobotSystem>, kTasks>;
+
+  /// Checks the settings (throws std::invalid_argument).
+  RobotSystem(const Model& model, const RobotSettings& settings, const RobotDevices& devices, TelemetryRing& ring,
+              const TruthSource* truth = nullptr);
+
+  /// Configures and activates every device, reads the first states and anchors every
+  /// controller there (throws std::runtime_error naming the device that failed).
+  void start(hal::Nanoseconds now);
+  /// Deactivates the devices (their outputs go safe).
+  void stop();
+
+  /// The frame table (1 ms base tick). The base's bus exchange has a frame of its own, every
+  /// base_divider ticks (a CAN bus cannot cycle four drives at 1 kHz: docs/protocols.md §2.4);
+  /// its control (limiter, kinematics, odometry) runs every tick on the newest measurement.
+  static Table frameTable(int base_divider = 1);
+
+  // --- the stages ---
+  void readDevices(hal::Nanoseconds now);
+  void readBase(hal::Nanoseconds now);
+  void receiveCommand(hal::Nanoseconds now);
+  void followerControl(hal::Nanoseconds now);
+  void baseControl(hal::Nanoseconds now);
+  void writeDevices(hal::Nanoseconds now);
+  void writeBase(hal::Nanoseconds now);
+  void sendStatus(hal::Nanoseconds now);
+  void recordTelemetry(hal::Nanoseconds now);
+
+  // --- what the executive asks ---
+  bool finished() const { return truth_ && truth_->finished(); }
+  /// Between ticks: waits for room in the telemetry ring when told to (lockstep simulation, where
+  /// waiting costs no simulated time), so no record is ever dropped there.
+  void idle();
+  void setWaitForTelemetry(bool wait) { wait_for_telemetry_ = wait; }
+
+  std::uint32_t faults() const { return faults_; }          ///< present in the last tick
+  std::uint32_t faultsSeen() const { return faults_seen_; } ///< since start
+  hal::LinkState linkState() const { return supervisor_.state(); }
+  /// True while the operator's commands move the robot.
+  bool moving() const { return moving_; }
+  std::uint64_t droppedRecords() const { return dropped_; }
+  ControlMode controlMode() const { return command_.control_mode == 1 ? ControlMode::kManipulation : ControlMode::kLocomotion; }
+  std::uint32_t anchoredEpoch() const { return anchored_epoch_; }
+  const Data& followerData() const { return follower_data_; }
+  const FollowerArm& followerArm() const { return follower_; }
+  const TipReference& tipReference() const { return reference_.reference(); }
+  const Vec3& odometry() const { return odometry_; }
+  const hal::BaseCommand& baseCommand() const { return base_command_; }
+
+ private:
+  void fault(bool ok, std::uint32_t bit) { if (!ok) faults_now_ |= bit; }
+
+  const Model& model_;
+  RobotSettings settings_;
+  RobotDevices devices_;
+  TelemetryRing& ring_;
+  const TruthSource* truth_;
+
+  // Measured.
+  hal::ArmState follower_state_{};
+  hal::BaseState base_state_{};
+  std::uint64_t last_follower_sequence_ = 0;
+  bool base_ok_ = true;   ///< of the newest base exchange (its own frame)
+  hal::Nanoseconds last_tick_ = -1;
+  int late_in_row_ = 0;
+  double dt_ = 1e-3;
+
+  // The operator's commands.
+  LinkSupervisor supervisor_;
+  hal::LinkCommand command_{};
+  bool have_command_ = false;
+  std::uint32_t anchored_epoch_ = 0;
+  bool moving_ = false;
+  OperatorReference reference_;
+
+  // The follower and the base.
+  Data follower_data_{};
+  FollowerArm follower_;
+  hal::ArmCommand follower_command_{};
+  BaseTwistLimiter base_limiter_;
+  hal::BaseCommand base_command_{};
+  Vec3 odometry_ = Vec3::Zero();
+  Vec3 measured_twist_ = Vec3::Zero();
+
+  std::uint32_t faults_now_ = 0;
+  std::uint32_t faults_ = 0;
+  std::uint32_t faults_seen_ = 0;
+  std::uint64_t dropped_ = 0;
+  bool wait_for_telemetry_ = false;
+};
+
+}  // namespace teleloco::exec

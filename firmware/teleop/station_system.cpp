@@ -1,0 +1,209 @@
+#include "firmware/teleop/station_system.h"
+
+#include <stdexcept>
+#include <string>
+
+#include "control/model/dynamics.h"
+#include "control/model/operational_space.h"
+#include "control/model/update.h"
+#include "firmware/teleop/device_bring_up.h"
+#include "firmware/teleop/teleop_util.h"
+
+namespace teleloco::exec {
+namespace {
+
+constexpr hal::Nanoseconds kTick = hal::kMillisecond;
+constexpr hal::Nanoseconds kMicro = 1000;
+constexpr int kMouseDivider = 20;  ///< the 3D mouse's 50 Hz
+
+/// A stamp from the future, or older than the last one, is a broken device clock.
+bool plausibleStamp(hal::Nanoseconds stamp, hal::Nanoseconds last, hal::Nanoseconds now) {
+  return stamp <= now && stamp >= last;
+}
+
+}  // namespace
+
+StationSystem::StationSystem(const Model& model, const StationSettings& settings, const StationDevices& devices)
+    : model_(model),
+      settings_(settings),
+      devices_(devices),
+      mouse_(settings.mouse_axes, settings.mouse_mapping, hal::toSeconds(kMouseDivider * kTick)),
+      arm_(settings.leader_impedance, settings.handle_planner, settings.pivot, settings.alignment, settings.scale),
+      leader_safety_(model.tau_max, settings.leader_torque_rate_max),
+      supervisor_(settings.link) {
+  if (const char* problem = validate(settings.mouse_axes); *problem != '\0') {
+    throw std::invalid_argument(std::string("mouse axes: ") + problem);
+  }
+  if (const char* problem = validate(settings.mouse_mapping); *problem != '\0') {
+    throw std::invalid_argument(std::string("mouse mapping: ") + problem);
+  }
+  if (const char* problem = validate(settings.link); *problem != '\0') {
+    throw std::invalid_argument(std::string("link: ") + problem);
+  }
+  if (settings.interface == OperatorInterface::kMouse && !devices.mouse) {
+    throw std::invalid_argument("the 3D mouse interface needs a mouse device");
+  }
+  if (settings.interface == OperatorInterface::kArm && (!devices.keys || !devices.leader)) {
+    throw std::invalid_argument("the arm interface needs a leader arm and a keyboard");
+  }
+  if (!(settings.scale > 0.0) || !std::isfinite(settings.scale)) {
+    throw std::invalid_argument("the arm interface's motion scale must be positive");
+  }
+  if (!(settings.leader_torque_rate_max > 0.0)) {
+    throw std::invalid_argument("leader torque rate limit must be > 0 N·m/s");
+  }
+  if (settings.stale_timeout < 2 * kTick) throw std::invalid_argument("stale_timeout must be at least 2 ms");
+}
+
+void StationSystem::start(hal::Nanoseconds now) {
+  bringUp(devices_.link);
+  if (devices_.keys) bringUp(*devices_.keys);
+  if (devices_.mouse) bringUp(*devices_.mouse);
+  if (devices_.leader) {
+    bringUp(*devices_.leader);
+    if (devices_.leader->read(leader_state_) != hal::Status::kOk || !finite(leader_state_.q)) {
+      throw std::runtime_error(std::string(devices_.leader->name()) + ": no valid first state");
+    }
+    last_leader_sequence_ = leader_state_.sequence;
+    updateModel(model_, leader_data_, toVec(leader_state_.q), toVec(leader_state_.dq));
+    arm_.anchor(leader_data_.oMtip);
+    leader_safety_.reset(toVec(leader_state_.tau_measured));
+  }
+  last_mouse_stamp_ = last_key_stamp_ = now;
+  supervisor_.start(now);
+}
+
+void StationSystem::stop() {
+  bringDown(&devices_.link);
+  bringDown(devices_.keys);
+  bringDown(devices_.mouse);
+  bringDown(devices_.leader);
+}
+
+StationSystem::Table StationSystem::frameTable() {
+  using S = StationSystem;
+  return {{
+      {"read", 1, 0, 20 * kMicro, &S::readDevices},
+      {"mouse", kMouseDivider, 0, 20 * kMicro, &S::mouseInterface},
+      {"leader", 1, 0, 50 * kMicro, &S::armInterface},
+      {"link", 1, 0, 20 * kMicro, &S::exchange},
+      {"write", 1, 0, 20 * kMicro, &S::writeDevices},
+  }};
+}
+
+ControlMode StationSystem::controlMode() const {
+  return settings_.interface == OperatorInterface::kMouse ? mouse_.modes().control() : arm_.modes().control();
+}
+
+void StationSystem::restartEpoch() {
+  ++epoch_;
+  if (settings_.interface == OperatorInterface::kMouse) {
+    mouse_.restartOffset();
+  } else {
+    arm_.anchor(leader_data_.oMtip);
+  }
+}
+
+void StationSystem::readDevices(hal::Nanoseconds now) {
+  faults_now_ = 0;
+  const hal::Nanoseconds elapsed = last_tick_ < 0 ? kTick : now - last_tick_;
+  last_tick_ = now;
+  dt_ = std::clamp(hal::toSeconds(elapsed), 0.5e-3, 5e-3);
+  if (devices_.leader) {
+    const bool ok = devices_.leader->read(leader_state_) == hal::Status::kOk && leader_state_.faults == 0 &&
+                    leader_state_.sequence > last_leader_sequence_ &&
+                    now - leader_state_.stamp <= settings_.stale_timeout && finite(leader_state_.q) &&
+                    finite(leader_state_.dq);
+    last_leader_sequence_ = std::max(last_leader_sequence_, leader_state_.sequence);
+    fault(ok, kStationFaultLeader);
+  }
+  engage_key_ = false;
+  if (devices_.keys) {
+    const bool ok = devices_.keys->read(key_state_) == hal::Status::kOk && key_state_.faults == 0 &&
+                    plausibleStamp(key_state_.stamp, last_key_stamp_, now);
+    if (ok) last_key_stamp_ = key_state_.stamp;
+    fault(ok, kStationFaultKeys);
+    if (!ok) key_state_.held = 0;
+    engage_key_ = keys_[hal::kKeyEngage].update(key_state_.isHeld(hal::kKeyEngage), hal::toSeconds(now));
+  }
+}
+
+void StationSystem::mouseInterface(hal::Nanoseconds now) {
+  if (settings_.interface != OperatorInterface::kMouse) return;
+  const bool ok = devices_.mouse->read(mouse_state_) == hal::Status::kOk && mouse_state_.faults == 0 &&
+                  plausibleStamp(mouse_state_.stamp, last_mouse_stamp_, now);
+  if (ok) last_mouse_stamp_ = mouse_state_.stamp;
+  mouse_ok_ = ok;
+  fault(ok, kStationFaultMouse);
+  // The operator's input counts only while engaged: otherwise the mouse is ignored.
+  const bool use = ok && engaged();
+  const double t = hal::toSeconds(now);
+  ModeRequest request;
+  request.toggle_control = mouse_buttons_[0].update(use && mouse_state_.buttons[0], t);
+  request.toggle_motion = mouse_buttons_[1].update(use && mouse_state_.buttons[1], t);
+  const Vec6 axes = use ? Vec6(fromArray(mouse_state_.axes)) : Vec6::Zero();
+  if (mouse_.sample(axes, request).entered_manipulation) ++epoch_;
+}
+
+void StationSystem::armInterface(hal::Nanoseconds now) {
+  if (settings_.interface != OperatorInterface::kArm) return;
+  updateModel(model_, leader_data_, toVec(leader_state_.q), toVec(leader_state_.dq));
+  computeCoriolisMatrix(model_, leader_data_);
+  computeOperationalCoriolis(leader_data_);
+  const double t = hal::toSeconds(now);
+  ModeRequest request;
+  const bool use = engaged();
+  request.select_locomotion = keys_[hal::kKeyLocomotion].update(use && key_state_.isHeld(hal::kKeyLocomotion), t);
+  request.select_manipulation =
+      keys_[hal::kKeyManipulation].update(use && key_state_.isHeld(hal::kKeyManipulation), t);
+  request.toggle_motion = keys_[hal::kKeyMotionMode].update(use && key_state_.isHeld(hal::kKeyMotionMode), t);
+  if (arm_.update(leader_data_, request, dt_).entered_manipulation) ++epoch_;
+  // With the link lost or the station's own input faulty the leader is gravity compensated.
+  const bool safe = operator_state_ == hal::LinkState::kLost || (faults_now_ | faults_) != 0;
+  const VecN& wanted = safe ? leader_data_.g : arm_.leaderTorque();
+  const VecN& tau = leader_safety_.apply(wanted, dt_);
+  fault(leader_safety_.fault() == TorqueFault::kNone, kStationFaultTorque);
+  copyTo(leader_command_.tau, tau);
+  leader_command_.sequence = leader_state_.sequence;
+}
+
+void StationSystem::exchange(hal::Nanoseconds now) {
+  fault(mouse_ok_, kStationFaultMouse);  // the newest sample's verdict holds between samples
+  const bool fresh = devices_.link.receive(status_) == hal::Status::kOk;
+  have_status_ = have_status_ || fresh;
+  const bool confirmed = have_status_ && status_.robot_state == hal::LinkState::kLive && status_.epoch == epoch_;
+  if (confirmed) engage_pending_ = false;
+  const hal::LinkState own = supervisor_.update(now, fresh, (faults_now_ | faults_) == 0, confirmed);
+  // The robot may need re-engaging though the station saw no gap (its own fault, its own gap).
+  const bool robot_waits = have_status_ && !engage_pending_ && status_.robot_state != hal::LinkState::kLive;
+  operator_state_ = own == hal::LinkState::kLive && robot_waits ? status_.robot_state : own;
+  const bool can_engage = operator_state_ == hal::LinkState::kAwaitingEngage ||
+                          (robot_waits && status_.robot_state == hal::LinkState::kAwaitingEngage);
+  if (engage_key_ && can_engage && !engage_pending_) {
+    restartEpoch();
+    engage_pending_ = true;
+  }
+
+  const bool mouse = settings_.interface == OperatorInterface::kMouse;
+  const ModeManager& modes = mouse ? mouse_.modes() : arm_.modes();
+  hal::LinkCommand& c = command_;
+  c.control_mode = toByte(modes.control());
+  c.motion_mode = toByte(modes.motion());
+  c.interface = mouse ? hal::LinkInterface::kMouse : hal::LinkInterface::kArm;
+  c.flags = engage_pending_ ? std::uint8_t{hal::kLinkFlagEngage} : std::uint8_t{0};
+  c.epoch = epoch_;
+  packPose(mouse ? mouse_.offset() : arm_.offset(), c.offset_position, c.offset_quaternion);
+  copyTo(c.twist, mouse ? mouse_.twist() : arm_.twist());
+  const bool drive = engaged();
+  copyTo(c.base_twist, drive ? Vec3(mouse ? mouse_.baseTwist() : arm_.baseTwist()) : Vec3::Zero());
+  c.station_state = engage_pending_ ? hal::LinkState::kAwaitingEngage : operator_state_;
+  fault(devices_.link.send(c) == hal::Status::kOk, kStationFaultLink);
+}
+
+void StationSystem::writeDevices(hal::Nanoseconds) {
+  if (devices_.leader) fault(devices_.leader->write(leader_command_) == hal::Status::kOk, kStationFaultWrite);
+  faults_ = faults_now_;
+  faults_seen_ |= faults_now_;
+}
+
+}  // namespace teleloco::exec

@@ -1,0 +1,456 @@
+// The station and the robot, each on its own executive, over the in-process link and fake
+// devices, ticked in lockstep: start-up engagement, the mouse and the arm pipelines end to end,
+// the supervisor of each side (fault bits, stamps, sequences, overruns, the leader's safety
+// stage, wind-up), the graded loss policy and its recovery, anchoring under delay, and no
+// allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "control/hqp/tasks.h"
+#include "control/model/dynamics.h"
+#include "control/model/kinematics.h"
+#include "firmware/executive/executive.h"
+#include "firmware/teleop/robot_system.h"
+#include "firmware/teleop/station_system.h"
+#include "hal/linux/realtime_clock.h"
+#include "sim_hal/devices/loopback_link.h"
+#include "tests/firmware/fake_devices.h"
+#include "tests/support/alloc_guard.h"
+#include "tests/support/panda.h"
+
+namespace teleloco::exec {
+namespace {
+
+const VecN kQ0 = (VecN() << 0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785).finished();
+constexpr hal::Nanoseconds kMs = hal::kMillisecond;
+
+using RobotExec = Executive<RobotSystem, RobotSystem::kTasks>;
+using StationExec = Executive<StationSystem, StationSystem::kTasks>;
+
+class TeleopPairTest : public ::testing::Test {
+ protected:
+  TeleopPairTest() : model_(test::pandaModel()), follower_(clock_), base_(clock_), leader_(clock_) {
+    setArm(follower_, kQ0);
+    setArm(leader_, kQ0);
+    Data data;
+    forwardKinematics(model_, data, kQ0);
+    computeGravity(model_, data);
+    // The measured torque is gravity's, so the first command starts where the arm is.
+    for (int i = 0; i < 7; ++i) {
+      follower_.state.tau_measured[std::size_t(i)] = data.g(i);
+      leader_.state.tau_measured[std::size_t(i)] = data.g(i);
+    }
+    gravity_ = data.g;
+    pivot_ = data.oMtip;
+  }
+
+  static void setArm(test::FakeArm& arm, const VecN& q) {
+    for (int i = 0; i < 7; ++i) arm.state.q[std::size_t(i)] = q(i);
+  }
+
+  void make(OperatorInterface interface, int latency = 1, const RobotSettings& robot = {}) {
+    if (station_) station_->stop();  // a second composition in one test: the devices start again
+    if (robot_) robot_->stop();
+    station_settings_.interface = interface;
+    station_settings_.pivot.pose = pivot_;
+    link_ = std::make_unique<sim::LoopbackLink>(latency);
+    StationDevices station{link_->station(), &keys_, &mouse_, interface == OperatorInterface::kArm ? &leader_ : nullptr};
+    station_ = std::make_unique<StationSystem>(model_, station_settings_, station);
+    robot_ = std::make_unique<RobotSystem>(model_, robot, RobotDevices{follower_, base_, link_->robot()}, *ring_);
+    station_->start(clock_.now());
+    robot_->start(clock_.now());
+    station_exec_ = std::make_unique<StationExec>(clock_, *station_, StationSystem::frameTable(), kMs, &hal::monotonicNow);
+    robot_exec_ = std::make_unique<RobotExec>(clock_, *robot_, RobotSystem::frameTable(base_divider_), kMs,
+                                              &hal::monotonicNow);
+  }
+
+  void tick(hal::Nanoseconds step = kMs) {
+    station_exec_->tick();
+    robot_exec_->tick();
+    clock_.now_ += step;
+    TelemetryRecord r;
+    while (ring_->pop(r)) last_record_ = r;
+  }
+  void run(int ticks) {
+    for (int k = 0; k < ticks; ++k) tick();
+  }
+  /// Presses and releases a mouse button (debounced: held 100 ms, released 100 ms).
+  void clickMouse(int button) {
+    mouse_.state.buttons[std::size_t(button)] = true;
+    run(100);
+    mouse_.state.buttons[std::size_t(button)] = false;
+    run(100);
+  }
+  void pressKey(hal::Key key) {
+    keys_.state.held = std::uint8_t(1u << key);
+    keys_.state.stamp = clock_.now();
+    run(100);
+    keys_.state.held = 0;
+    keys_.state.stamp = clock_.now();
+    run(100);
+  }
+  VecN followerTau() const { return Eigen::Map<const VecN>(follower_.command.tau.data()); }
+  VecN leaderTau() const { return Eigen::Map<const VecN>(leader_.command.tau.data()); }
+  /// Runs until the robot's link state is `state` (at most `limit` ticks); returns the ticks taken.
+  int ticksUntil(hal::LinkState state, int limit) {
+    for (int k = 1; k <= limit; ++k) {
+      tick();
+      if (robot_->linkState() == state) return k;
+    }
+    return -1;
+  }
+
+  Model model_;
+  test::FakeClock clock_;
+  test::FakeArm follower_;
+  test::FakeBase base_;
+  test::FakeArm leader_;
+  test::FakeMouse mouse_;
+  test::FakeKeyboard keys_;
+  Pose pivot_;
+  VecN gravity_;
+  int base_divider_ = 1;
+  StationSettings station_settings_;
+  std::unique_ptr<sim::LoopbackLink> link_;
+  std::unique_ptr<TelemetryRing> ring_ = std::make_unique<TelemetryRing>();
+  std::unique_ptr<StationSystem> station_;
+  std::unique_ptr<RobotSystem> robot_;
+  std::unique_ptr<StationExec> station_exec_;
+  std::unique_ptr<RobotExec> robot_exec_;
+  TelemetryRecord last_record_{};
+};
+
+TEST_F(TeleopPairTest, StartsAnchoredEngagesByItselfAndTheFirstTorqueIsGravity) {
+  make(OperatorInterface::kMouse);
+  tick();
+  const VecN tau = followerTau();
+  // No torque step at start: the command starts from the measured torque (gravity's here) and
+  // moves at most the torque-rate limit times one tick (1000 N·m/s · 1 ms).
+  EXPECT_LE((tau - gravity_).cwiseAbs().maxCoeff(), 1.0 + 1e-9);
+  run(9);
+  // Start-up is an engagement: the first epoch carries the flag, the robot anchors and confirms.
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kLive);
+  EXPECT_TRUE(robot_->moving());
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLive);
+  EXPECT_FALSE(station_->engagePending());
+  EXPECT_EQ(robot_->anchoredEpoch(), station_->epoch());
+  run(40);
+  EXPECT_EQ(follower_.writes, 50);
+  EXPECT_EQ(robot_->faultsSeen(), 0u);
+  EXPECT_EQ(station_->faultsSeen(), 0u);
+}
+
+TEST_F(TeleopPairTest, TheBaseExchangesInItsOwnSlowerFrame) {
+  base_divider_ = 5;
+  make(OperatorInterface::kMouse);
+  mouse_.state.axes[0] = 350.0;
+  const int reads = base_.reads, writes = base_.writes;
+  run(1000);
+  EXPECT_EQ(base_.reads - reads, 200) << "every 5th tick of 1000";
+  EXPECT_EQ(base_.writes - writes, 200);
+  EXPECT_EQ(robot_->faultsSeen(), 0u);
+  for (double w : base_.command.wheel_velocity) EXPECT_GT(w, 1.0) << "the control ran on";
+}
+
+TEST_F(TeleopPairTest, MouseDrivesTheBaseInLocomotionAndTheButtonSwitchesMode) {
+  make(OperatorInterface::kMouse);
+  mouse_.state.axes[0] = 350.0;  // full forward
+  run(1000);
+  EXPECT_EQ(robot_->controlMode(), ControlMode::kLocomotion);
+  for (double w : base_.command.wheel_velocity) EXPECT_GT(w, 1.0);
+  EXPECT_GT(robot_->odometry().x(), 0.1);
+
+  mouse_.state.axes[0] = 0.0;
+  const std::uint32_t epoch = station_->epoch();
+  clickMouse(0);
+  EXPECT_EQ(station_->controlMode(), ControlMode::kManipulation);
+  EXPECT_EQ(robot_->controlMode(), ControlMode::kManipulation);
+  EXPECT_EQ(station_->epoch(), epoch + 1) << "entering manipulation is a new anchoring";
+  EXPECT_EQ(robot_->anchoredEpoch(), epoch + 1);
+  EXPECT_EQ(last_record_.control_mode, 1);
+
+  // In manipulation the base ramps to zero and a deflection moves the tip reference.
+  run(2000);
+  for (double w : base_.command.wheel_velocity) EXPECT_NEAR(w, 0.0, 1e-12);
+  const double before = robot_->tipReference().pose.p.z();
+  mouse_.state.axes[2] = 350.0;  // along the tip's own z axis
+  run(300);
+  EXPECT_GT(std::abs(robot_->tipReference().pose.p.z() - before), 0.01);
+  EXPECT_EQ(robot_->faultsSeen(), 0u);
+}
+
+TEST_F(TeleopPairTest, AStaleFollowerStateHoldsThePoseAndStopsTheBase) {
+  make(OperatorInterface::kMouse);
+  mouse_.state.axes[1] = 350.0;  // drive sideways
+  run(1000);
+  ASSERT_GT(std::abs(base_.command.wheel_velocity[0]), 1.0);
+  follower_.frozen = true;  // the driver stops delivering
+  follower_.frozen_stamp = clock_.now();
+  tick();
+  EXPECT_NE(robot_->faults() & kFaultFollowerState, 0u);
+  double previous = std::abs(base_.command.wheel_velocity[0]);
+  for (int k = 0; k < 2000; ++k) {
+    tick();
+    const double now = std::abs(base_.command.wheel_velocity[0]);
+    EXPECT_LE(now, previous + 1e-12);  // ramps down, never up
+    previous = now;
+  }
+  EXPECT_NEAR(previous, 0.0, 1e-12);
+  EXPECT_EQ(last_record_.holding, 1);
+  for (double v : last_record_.qd_star) EXPECT_EQ(v, 0.0);
+}
+
+// The review found the arm's and the base's own fault bits never read.
+TEST_F(TeleopPairTest, TheArmsAndTheBasesOwnFaultBitsAreFaults) {
+  make(OperatorInterface::kMouse);
+  run(100);
+  ASSERT_EQ(robot_->faults(), 0u);
+  follower_.state.faults = hal::kFaultDriveError;  // e.g. the arm's reflex
+  tick();
+  EXPECT_NE(robot_->faults() & kFaultFollowerState, 0u);
+  EXPECT_FALSE(robot_->moving());
+  follower_.state.faults = 0;
+  base_.fault_bits = hal::kFaultDriveError;  // an EMCY
+  run(2);
+  EXPECT_NE(robot_->faults() & kFaultBaseState, 0u);
+  EXPECT_EQ(robot_->faults() & kFaultFollowerState, 0u) << "faults clear with their cause";
+}
+
+// The review found the mouse and key stamps and the leader's sequence unchecked.
+TEST_F(TeleopPairTest, StampsFromTheFutureOrGoingBackAndARepeatedLeaderStateAreFaults) {
+  make(OperatorInterface::kMouse);
+  run(100);
+  mouse_.state.stamp = clock_.now() + 100 * kMs;  // from the future
+  run(21);
+  EXPECT_NE(station_->faults() & kStationFaultMouse, 0u);
+  mouse_.state.stamp = clock_.now();
+  run(20);
+  EXPECT_EQ(station_->faults() & kStationFaultMouse, 0u);
+  keys_.state.stamp = clock_.now();
+  run(5);
+  keys_.state.stamp = clock_.now() - 100 * kMs;  // older than the last one
+  tick();
+  EXPECT_NE(station_->faults() & kStationFaultKeys, 0u);
+
+  make(OperatorInterface::kArm);
+  keys_.state.stamp = clock_.now();
+  run(100);
+  ASSERT_EQ(station_->faults(), 0u);
+  leader_.repeat = true;  // fresh stamps, the same state again
+  tick();
+  EXPECT_NE(station_->faults() & kStationFaultLeader, 0u);
+}
+
+// The review found the leader's safe torque written unguarded: a non-finite leader state made it
+// non-finite.
+TEST_F(TeleopPairTest, ANonFiniteLeaderStateNeverReachesTheLeaderAsANonFiniteTorque) {
+  make(OperatorInterface::kArm);
+  run(200);
+  ASSERT_EQ(station_->faults(), 0u);
+  const VecN before = leaderTau();
+  leader_.state.q[3] = std::nan("");
+  run(50);
+  const VecN tau = leaderTau();
+  EXPECT_TRUE(tau.allFinite());
+  EXPECT_LE((tau - before).cwiseAbs().maxCoeff(), 1e-9) << "the last safe torque is kept";
+  EXPECT_NE(station_->faults() & kStationFaultLeader, 0u);
+  EXPECT_NE(station_->faultsSeen() & kStationFaultTorque, 0u);
+  EXPECT_FALSE(robot_->moving()) << "the station reports itself not live: the robot holds";
+}
+
+TEST_F(TeleopPairTest, LateTicksBeyondTheOverrunLimitAreTheSafeStateAndRecoverable) {
+  RobotSettings robot;
+  robot.overrun_limit = 3;
+  make(OperatorInterface::kMouse, 1, robot);
+  run(100);
+  for (int k = 0; k < 3; ++k) tick(3 * kMs);  // three late ticks: tolerated
+  tick();
+  EXPECT_EQ(robot_->faults() & kFaultOverrun, 0u);
+  for (int k = 0; k < 5; ++k) tick(3 * kMs);  // the fourth in a row is one too many
+  EXPECT_NE(robot_->faultsSeen() & kFaultOverrun, 0u);
+  EXPECT_FALSE(robot_->moving());
+  run(50);
+  EXPECT_EQ(robot_->faults(), 0u) << "the cause is gone";
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kAwaitingEngage) << "nothing moves before re-engaging";
+  pressKey(hal::kKeyEngage);
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kLive);
+  EXPECT_TRUE(robot_->moving());
+}
+
+TEST_F(TeleopPairTest, AGapPastT1HoldsPastT2IsLostAndTheOperatorReEngagesWithoutAJump) {
+  make(OperatorInterface::kMouse);
+  clickMouse(0);  // manipulation
+  mouse_.state.axes[0] = 300.0;
+  run(500);
+  ASSERT_TRUE(robot_->moving());
+  // 30 ms without commands: holding after 20 ms, then fresh again: awaiting re-engagement.
+  link_->commands().dropNext(30);
+  const int to_holding = ticksUntil(hal::LinkState::kHolding, 100);
+  std::printf("commands lost: the robot held after %d ms\n", to_holding);
+  EXPECT_GE(to_holding, 20);
+  EXPECT_LE(to_holding, 22);
+  EXPECT_FALSE(robot_->moving());
+  EXPECT_EQ(ticksUntil(hal::LinkState::kAwaitingEngage, 50) > 0, true);
+  const Vec3 held = robot_->tipReference().pose.p;
+  run(300);
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kAwaitingEngage);
+  EXPECT_LE((robot_->tipReference().pose.p - held).norm(), 1e-12) << "nothing moves until re-engaged";
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kAwaitingEngage) << "the operator is told";
+
+  // 250 ms without commands: lost (the safe state, a fault), the station likewise without statuses.
+  pressKey(hal::kKeyEngage);
+  ASSERT_EQ(robot_->linkState(), hal::LinkState::kLive);
+  link_->commands().dropNext(250);
+  link_->statuses().dropNext(250);
+  const int to_lost = ticksUntil(hal::LinkState::kLost, 300);
+  std::printf("commands lost: the robot was in its safe state after %d ms\n", to_lost);
+  EXPECT_GE(to_lost, 200);
+  EXPECT_LE(to_lost, 202);
+  EXPECT_NE(robot_->faults() & kFaultLink, 0u);
+  run(3);  // the station's last status came a tick after the robot's last command
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLost);
+  run(100);
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kAwaitingEngage);
+  EXPECT_EQ(robot_->faults(), 0u);
+
+  // Re-engaging anchors at the tip's measured pose (this fake arm never moved: the reference was
+  // held at its wind-up bound), and the operator's motion goes on from there without a jump.
+  const std::uint32_t epoch = station_->epoch();
+  keys_.state.held = std::uint8_t(1u << hal::kKeyEngage);
+  keys_.state.stamp = clock_.now();
+  double gap_at_anchor = -1.0, largest_step = 0.0;
+  Vec3 previous = robot_->tipReference().pose.p;
+  for (int k = 0; k < 200; ++k) {
+    const std::uint32_t anchored = robot_->anchoredEpoch();
+    tick();
+    const Vec3 now = robot_->tipReference().pose.p;
+    if (robot_->anchoredEpoch() != anchored) {
+      gap_at_anchor = (now - robot_->followerData().oMtip.p).norm();
+    } else if (gap_at_anchor >= 0.0) {
+      largest_step = std::max(largest_step, (now - previous).norm());
+    }
+    previous = now;
+  }
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kLive);
+  EXPECT_EQ(station_->epoch(), epoch + 1);
+  EXPECT_EQ(robot_->anchoredEpoch(), epoch + 1);
+  EXPECT_GE(gap_at_anchor, 0.0) << "it anchored";
+  EXPECT_LE(gap_at_anchor, 0.0045) << "at the tip, plus at most the new epoch's first mouse step";
+  EXPECT_LE(largest_step, 0.0045) << "one mouse step at most (4 mm at 100 %), no jump";
+}
+
+TEST_F(TeleopPairTest, TheLeaderIsGravityCompensatedWhenTheLinkIsLost) {
+  make(OperatorInterface::kArm);
+  keys_.state.stamp = clock_.now();
+  run(300);
+  link_->statuses().dropNext(400);
+  run(400);
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLost);
+  // Gravity compensation (within the rate limit's reach of it after 200 ms).
+  EXPECT_LE((leaderTau() - gravity_).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+// Anchoring survives delay: with 50 ms each way and the follower moving, a switch into
+// manipulation anchors at the follower's pose as the robot measures it then — the reference
+// equals the tip, it does not jump to where the station last saw it.
+TEST_F(TeleopPairTest, AModeSwitchUnderFiftyMillisecondsOfDelayMovesNothing) {
+  make(OperatorInterface::kMouse, 50);
+  run(200);
+  ASSERT_TRUE(robot_->moving());
+  double largest_gap = 0.0;
+  mouse_.state.buttons[0] = true;
+  for (int k = 0; k < 400; ++k) {
+    if (k == 100) mouse_.state.buttons[0] = false;
+    // The arm moves on its own (as it does while the base drives and eq. 15 reconfigures it).
+    VecN q = kQ0;
+    q(0) += 0.2 * std::sin(0.005 * k);
+    setArm(follower_, q);
+    const std::uint32_t anchored = robot_->anchoredEpoch();
+    tick();
+    if (robot_->anchoredEpoch() != anchored) {
+      largest_gap = (robot_->tipReference().pose.p - robot_->followerData().oMtip.p).norm();
+    }
+  }
+  EXPECT_EQ(robot_->controlMode(), ControlMode::kManipulation);
+  EXPECT_LE(largest_gap, 1e-12) << "the anchor is the tip the robot measured, not a stale one";
+}
+
+// The review found wind-up: a blocked tip let the reference run away from the arm.
+TEST_F(TeleopPairTest, ABlockedTipKeepsItsReferenceWithinTheWindUpBound) {
+  make(OperatorInterface::kMouse);
+  clickMouse(0);
+  mouse_.state.axes[0] = 350.0;  // push for 5 s; the fake arm never moves
+  run(5000);
+  const RobotSettings defaults;
+  const double error = (robot_->tipReference().pose.p - robot_->followerData().oMtip.p).norm();
+  std::printf("after 5 s against a blocked tip: |x_ref - x| = %.4f m (bound %.3f m)\n", error,
+              defaults.reference_bounds.position);
+  EXPECT_LE(error, defaults.reference_bounds.position + 1e-9);
+  EXPECT_GT(error, 0.5 * defaults.reference_bounds.position);
+  EXPECT_EQ(last_record_.reference_bounded, 1);
+  // Released, the reference does not come back with the stored excess: it stays where it is.
+  mouse_.state.axes[0] = 0.0;
+  run(500);
+  const double after = (robot_->tipReference().pose.p - robot_->followerData().oMtip.p).norm();
+  EXPECT_LE(after, defaults.reference_bounds.position + 1e-9);
+}
+
+// The review found eq. 7's feed-forward ẋ_d never set: CLIK was a pure P law.
+TEST_F(TeleopPairTest, TheReferenceCarriesItsTwistForEq7sFeedForward) {
+  make(OperatorInterface::kMouse);
+  clickMouse(0);
+  mouse_.state.axes[2] = 350.0;  // along the tip's z axis at 100 % once the filter is full
+  run(400);
+  const MouseMappingSettings mapping;
+  const Vec3 along_z = robot_->followerData().oMtip.R.col(2);
+  const Vec6& twist = robot_->tipReference().twist;
+  EXPECT_NEAR(twist.head<3>().dot(along_z), mapping.step_translation / 0.02, 1e-6);
+  EXPECT_NEAR(twist.tail<3>().norm(), 0.0, 1e-9);
+  mouse_.state.axes[2] = 0.0;
+  run(400);
+  EXPECT_NEAR(robot_->tipReference().twist.norm(), 0.0, 1e-12);
+}
+
+TEST_F(TeleopPairTest, ALostTransportIsAFaultOnBothSides) {
+  make(OperatorInterface::kArm);
+  keys_.state.stamp = clock_.now();
+  run(100);
+  EXPECT_EQ(robot_->faults(), 0u);
+  link_->robot().onError();  // the transport is gone: send and receive fail
+  run(300);
+  EXPECT_NE(robot_->faults() & kFaultLink, 0u);
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLost);
+}
+
+TEST_F(TeleopPairTest, StartUpFailsLoudlyWhenADeviceDoesNotActivate) {
+  follower_.fail_activate = true;
+  sim::LoopbackLink link;
+  RobotSystem robot(model_, RobotSettings{}, RobotDevices{follower_, base_, link.robot()}, *ring_);
+  EXPECT_THROW(robot.start(0), std::runtime_error);
+}
+
+TEST_F(TeleopPairTest, TheArmInterfaceNeedsItsDevices) {
+  StationSettings settings;
+  settings.interface = OperatorInterface::kArm;
+  sim::LoopbackLink link;
+  EXPECT_THROW(StationSystem(model_, settings, StationDevices{link.station(), &keys_, &mouse_, nullptr}),
+               std::invalid_argument);
+}
+
+TEST_F(TeleopPairTest, TicksOfBothSidesAllocateNothing) {
+  for (OperatorInterface interface : {OperatorInterface::kMouse, OperatorInterface::kArm}) {
+    keys_.state.stamp = mouse_.state.stamp = clock_.now();
+    make(interface);
+    mouse_.state.axes[0] = 200.0;
+    run(100);
+    test::AllocationGuard guard;
+    for (int k = 0; k < 3000; ++k) tick();
+    link_->commands().dropNext(300);  // holding, lost, awaiting: the supervisor's paths too
+    run(600);
+    EXPECT_EQ(guard.count(), 0u);
+  }
+}
+
+}  // namespace
+}  // namespace teleloco::exec
