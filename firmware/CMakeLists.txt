@@ -19,16 +19,22 @@ target_link_libraries(teleloco_executive PUBLIC teleloco_hal teleloco_follower t
 add_library(teleloco_sim_run sim/sim_experiment.cpp sim/experiment_rig.cpp sim/sim_run.cpp sim/sim_report.cpp)
 target_link_libraries(teleloco_sim_run PUBLIC teleloco_executive teleloco_sim_devices
                       teleloco_sim_operator teleloco_hal_linux teleloco_urdf teleloco_hqp_config
-                      PRIVATE nlohmann_json::nlohmann_json teleloco_flags)
+                      nlohmann_json::nlohmann_json PRIVATE teleloco_flags)
 
 # The start-up configuration of the three deployed programs (robot, station, world) from YAML.
 add_library(teleloco_program_config programs/program_config.cpp)
 target_link_libraries(teleloco_program_config PUBLIC teleloco_executive teleloco_hal_linux teleloco_sim_devices
                       teleloco_hqp_config PRIVATE teleloco_yaml_reader teleloco_urdf teleloco_flags)
 
+# The deployed programs: the robot, the operator's station, and the world of a HIL run.
+add_library(teleloco_programs programs/stop_signal.cpp programs/robot_program.cpp programs/station_program.cpp
+            programs/world_program.cpp)
+target_link_libraries(teleloco_programs PUBLIC teleloco_program_config teleloco_sim_run CLI11::CLI11
+                      PRIVATE teleloco_urdf teleloco_flags)
+
 add_executable(teleloco teleloco_main.cpp model_command.cpp hqp_command.cpp hqp_json.cpp
                sim/sim_command.cpp)
-target_link_libraries(teleloco PRIVATE teleloco_cli_text teleloco_urdf teleloco_hqp teleloco_sim_run
+target_link_libraries(teleloco PRIVATE teleloco_programs teleloco_cli_text teleloco_urdf teleloco_hqp teleloco_sim_run
                       CLI11::CLI11 nlohmann_json::nlohmann_json teleloco_flags)
 # The model and stack the program uses when --urdf / --stack are not given: this source tree's.
 target_compile_definitions(teleloco PRIVATE

@@ -9,6 +9,7 @@
 
 #include "firmware/hqp_command.h"
 #include "firmware/model_command.h"
+#include "firmware/programs/program_commands.h"
 #include "firmware/sim/sim_command.h"
 #include "firmware/subcommand.h"
 
@@ -17,7 +18,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   const std::array commands = {teleloco::cli::addModelCommand(app),
                                teleloco::cli::addHqpCommand(app),
-                               teleloco::cli::addSimCommand(app)};
+                               teleloco::cli::addSimCommand(app),
+                               teleloco::cli::addRobotCommand(app),
+                               teleloco::cli::addStationCommand(app),
+                               teleloco::cli::addWorldCommand(app)};
 
   CLI11_PARSE(app, argc, argv);
 

@@ -5,7 +5,8 @@ target_include_directories(teleloco_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/in
 # The wire formats of docs/protocols.md and the socket helpers: shared by the real drivers and
 # the emulated devices of sim_hal, so that both ends use one encoder and one decoder.
 add_library(teleloco_wire STATIC linux/wire_bytes.cpp linux/wire_frame.cpp linux/arm_wire.cpp
-            linux/link_wire.cpp linux/canopen.cpp linux/socket.cpp linux/realtime_clock.cpp)
+            linux/link_wire.cpp linux/canopen.cpp linux/udp_can_wire.cpp linux/socket.cpp
+            linux/realtime_clock.cpp)
 target_include_directories(teleloco_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_wire PUBLIC teleloco_hal PRIVATE teleloco_flags)
 
@@ -19,7 +20,7 @@ find_package(Threads REQUIRED)
 # GLOBAL: the uinput devices of sim_hal and the hil tests link it too.
 pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET GLOBAL libevdev)
 add_library(teleloco_hal_linux linux/udp_arm.cpp linux/udp_link.cpp linux/cia402_base.cpp linux/socketcan.cpp
-            linux/evdev_device.cpp linux/evdev_input.cpp)
+            linux/udp_can.cpp linux/can_transports.cpp linux/evdev_device.cpp linux/evdev_input.cpp)
 target_include_directories(teleloco_hal_linux PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_hal_linux PUBLIC teleloco_hal teleloco_wire teleloco_evdev_events
                       PkgConfig::LIBEVDEV Threads::Threads PRIVATE teleloco_flags)

@@ -6,7 +6,7 @@
 
 model:
   urdf: ../../models/panda/panda.urdf   # REQUIRED — the follower arm's URDF (an existing file)
-  stack: ../follower_stack.yaml         # the HQP stack (config/follower_stack.yaml's format); absent: the paper's stack
+  stack: ../follower_stack.yaml         # REQUIRED — the follower's HQP stack (an existing file, config/follower_stack.yaml's format)
 
 arm:                                    # the follower arm's controller (docs/protocols.md §1)
   address: 172.16.0.2                   # REQUIRED [IPv4] — the arm controller

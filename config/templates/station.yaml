@@ -32,7 +32,10 @@ mouse:                                  # the 3D mouse, with interface mouse: a 
   silence_timeout_ms: 100               # [ms] 1–10000 — an axis without events reads 0 after this
   nominal_counts: 350                   # [counts] (0, 32767] — an ABS device's half range is scaled to this
 
-keys:                                   # REQUIRED: the mode keys (both interfaces): device, or vendor and product
+# keys: none                            # instead of the mapping below: no keyboard (a machine without input
+#                                       # devices, e.g. a CI host): the station stays in control.initial_mode,
+#                                       # engages once at start-up and cannot re-engage after a loss
+keys:                                   # REQUIRED: the mode keys (both interfaces): device, or vendor and product; or none
   device: /dev/input/by-id/usb-Your_Keyboard-event-kbd   # [absolute path] (or vendor: and product: [USB ids])
   grab: false                           # true | false
   reopen_period_ms: 500                 # [ms] 10–60000
@@ -53,6 +56,7 @@ link:                                   # the station's end of the link (docs/pr
   lost_ms: 200                          # [ms] > hold_ms, ≤ 10000 — T2: the link is lost
 
 control:
+  initial_mode: locomotion              # locomotion | manipulation — the control mode at start-up (kept without keys)
   mouse_axes:                           # the motion axis processor (paper Sec. II-A-1)
     full_scale: 350                     # [counts] (0, 32767] — full deflection (some units reach ±500)
     dead_band: [5, 5, 5, 5, 5, 5]       # [% of full scale] each [0, 100) — rest offsets vanish

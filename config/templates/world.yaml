@@ -45,6 +45,9 @@ keys:                                   # the virtual keyboard (uinput), both in
     motion_mode: 57
     engage: 18
 
+uinput: true                            # true | false — the virtual mouse and keyboard; false on a kernel without
+                                        # uinput: the arm interface only, with a station that has keys: none
+
 time:
   time_scale: 1.0                       # [× real time] (0, 1] — the same in the three files
 

@@ -18,8 +18,9 @@ namespace teleloco {
 class MouseTeleoperation {
  public:
   /// sample_period: time between mouse samples [s] (for the reference's twist).
-  MouseTeleoperation(const MotionAxisSettings& axes, const MouseMappingSettings& mapping, double sample_period)
-      : processor_(axes), mapping_(mapping), sample_period_(sample_period) {}
+  MouseTeleoperation(const MotionAxisSettings& axes, const MouseMappingSettings& mapping, double sample_period,
+                     ControlMode initial = ControlMode::kLocomotion)
+      : modes_(initial), processor_(axes), mapping_(mapping), sample_period_(sample_period) {}
 
   /// One mouse sample: raw counts and the mode requests of its buttons.
   ModeChange sample(const Vec6& raw_counts, const ModeRequest& request);

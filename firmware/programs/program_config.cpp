@@ -1,5 +1,7 @@
 #include "firmware/programs/program_config.h"
 
+#include "hal/linux/can_transports.h"
+
 #include <Eigen/LU>
 
 #include <cmath>
@@ -32,6 +34,9 @@ void backstop(const YamlReader& r, const std::string& key, Check&& check) {
 void backstop(const YamlReader& r, const std::string& key, const char* problem) {
   if (*problem != '\0') r.fail(key, problem);
 }
+
+/// A duration as messages print it, in ms.
+std::string formatMs(hal::Nanoseconds t) { return formatNumber(static_cast<double>(t) / 1e6) + " ms"; }
 
 bool overlaps(const std::string& a, const std::string& b) { return a == b || a == kAnyAddress || b == kAnyAddress; }
 
@@ -73,8 +78,16 @@ void readDuration(const YamlSection& root, double& duration) {
 }
 
 void readCanInterface(const YamlSection& s, std::string& name) {
-  s.require("can_interface", "the SocketCAN interface of the drives, e.g. can0");
+  s.require("can_interface", "the SocketCAN interface of the drives (e.g. can0), or udp:LOCAL_PORT:PEER:PEER_PORT");
   s.string("can_interface", name);
+  if (name.rfind("udp:", 0) == 0) {  // CAN frames over UDP (docs/protocols.md §2.6)
+    try {
+      (void)can::parseTransportSpec(name);
+    } catch (const std::invalid_argument& e) {
+      s.fail("can_interface", e.what());
+    }
+    return;
+  }
   const bool plain = name.find_first_of("/ \t:") == std::string::npos && name != "." && name != "..";
   if (name.size() > 15 || !plain) {
     s.fail("can_interface", "'" + name + "' is not a network interface name (at most 15 characters, no '/', ':' or spaces)");
@@ -132,8 +145,7 @@ void readLink(const YamlSection& root, hal::UdpLinkSettings& l, exec::LinkTimeou
   s.milliseconds("lost_ms", t.lost, Range::closed(2, 10000));
   if (t.lost <= t.hold) {
     s.fail(s.has("lost_ms") ? "lost_ms" : "hold_ms",
-           "T2 (lost_ms, " + formatNumber(hal::toSeconds(t.lost) * 1e3) + " ms) must be greater than T1 (hold_ms, " +
-               formatNumber(hal::toSeconds(t.hold) * 1e3) + " ms)");
+           "T2 (lost_ms, " + formatMs(t.lost) + ") must be greater than T1 (hold_ms, " + formatMs(t.hold) + ")");
   }
   backstop(s.reader(), s.key(), [&] { hal::validate(l); });
   backstop(s.reader(), s.key(), exec::validate(t));
@@ -205,19 +217,19 @@ RobotConfig parseRobotConfig(const std::string& yaml, const std::string& source,
   const YamlReader r(source, folder);
   const YamlSection root(r, r.parse(yaml), "",
                          {"model", "arm", "base", "link", "control", "time", "log", "duration_s"});
-  if (!root.present()) r.fail("", "empty: model.urdf, arm, base and link are required");
+  if (!root.present()) r.fail("", "empty: model.urdf, model.stack, arm, base and link are required");
   RobotConfig c;
   c.source = source;
 
   const YamlSection model = root.section("model", {"urdf", "stack"});
   Model parsed;
   c.urdf = readUrdf(model, parsed);
-  if (model.path("stack", c.stack)) {
-    try {
-      c.control.stack = loadStackSettings(c.stack, parsed);
-    } catch (const ConfigError& e) {
-      model.fail("stack", e.what());
-    }
+  model.require("stack", "the follower's HQP stack, e.g. config/follower_stack.yaml");
+  model.path("stack", c.stack);
+  try {
+    c.control.stack = loadStackSettings(c.stack, parsed);
+  } catch (const ConfigError& e) {
+    model.fail("stack", e.what());
   }
 
   c.arm.name = "follower arm";
@@ -261,7 +273,7 @@ RobotConfig parseRobotConfig(const std::string& yaml, const std::string& source,
   base.milliseconds("boot_timeout_ms", b.boot_timeout, Range::closed(10, 60000));
   base.milliseconds("sdo_timeout_ms", b.sdo_timeout, Range::closed(1, 10000));
   base.milliseconds("state_timeout_ms", b.state_timeout, Range::closed(1, 10000));
-  const auto ms = [](hal::Nanoseconds t) { return formatNumber(hal::toSeconds(t) * 1e3) + " ms"; };
+  const auto ms = formatMs;
   if (b.consumer_time < 2 * b.controller_heartbeat) {
     base.fail("consumer_time_ms", "must be at least twice controller_heartbeat_ms (" + ms(b.controller_heartbeat) +
                                       "), got " + ms(b.consumer_time));
@@ -366,11 +378,23 @@ StationConfig parseStationConfig(const std::string& yaml, const std::string& sou
   mouse.milliseconds("silence_timeout_ms", c.mouse.silence_timeout, Range::closed(1, 10000));
   mouse.number("nominal_counts", c.mouse.nominal_counts, Range::positive(32767), "counts");
 
-  const YamlSection keys =
-      root.section("keys", {"device", "vendor", "product", "grab", "reopen_period_ms", "poll_period_ms", "codes"});
-  if (!keys.present()) root.fail("keys", "missing (the mode keys' device: its path, or its vendor and product ids)");
-  readEvdevInput(keys, c.keys.input, false);
-  readKeyCodes(keys, c.keys.keys.codes);
+  // `keys: none`: a station without a keyboard (a machine without input devices, e.g. a CI host).
+  if (root.has("keys") && root.node("keys").IsScalar()) {
+    const std::string none = r.string(root.node("keys"), root.key("keys"));
+    if (none != "none") {
+      root.fail("keys", "expected the mode keys' device (a mapping: device, or vendor and product) or none, got '" +
+                            none + "'");
+    }
+    c.keyboard = false;
+  } else {
+    const YamlSection keys =
+        root.section("keys", {"device", "vendor", "product", "grab", "reopen_period_ms", "poll_period_ms", "codes"});
+    if (!keys.present()) {
+      root.fail("keys", "missing (the mode keys' device: its path, or its vendor and product ids; or none)");
+    }
+    readEvdevInput(keys, c.keys.input, false);
+    readKeyCodes(keys, c.keys.keys.codes);
+  }
 
   c.link.name = "station link";
   readLink(root, c.link, k.link);
@@ -378,8 +402,11 @@ StationConfig parseStationConfig(const std::string& yaml, const std::string& sou
                 c.link.local_address, c.link.local_port);
 
   const YamlSection control =
-      root.section("control", {"mouse_axes", "mouse_mapping", "leader_impedance", "leader_torque_rate_max",
-                               "handle_planner", "pivot", "alignment", "scale", "stale_timeout_ms"});
+      root.section("control", {"initial_mode", "mouse_axes", "mouse_mapping", "leader_impedance",
+                               "leader_torque_rate_max", "handle_planner", "pivot", "alignment", "scale",
+                               "stale_timeout_ms"});
+  control.choice("initial_mode", k.initial_mode,
+                 {{"locomotion", ControlMode::kLocomotion}, {"manipulation", ControlMode::kManipulation}});
   const YamlSection axes = control.section("mouse_axes", {"full_scale", "dead_band", "window"});
   axes.number("full_scale", k.mouse_axes.full_scale, Range::positive(32767), "counts");
   axes.vector("dead_band", k.mouse_axes.dead_band, Range{0.0, 100.0, false, true}, "% of full scale");
@@ -455,9 +482,10 @@ StationConfig parseStationConfig(const std::string& yaml, const std::string& sou
       }
     }
     const double error = (k.alignment.transpose() * k.alignment - Mat3::Identity()).norm();
-    if (!(error < 1e-6) || !(k.alignment.determinant() > 0.0)) {
-      r.fail(key, "must be a rotation (orthonormal rows, determinant +1), off by " + formatNumber(error));
+    if (!(error < 1e-6)) {
+      r.fail(key, "must be a rotation: its rows are not orthonormal (‖AᵀA − I‖ = " + formatNumber(error) + ")");
     }
+    if (!(k.alignment.determinant() > 0.0)) r.fail(key, "must be a rotation: its determinant is −1 (a reflection)");
   }
   control.number("scale", k.scale, Range::positive(10), "(follower motion per handle motion)");
   control.milliseconds("stale_timeout_ms", k.stale_timeout, Range::closed(1, 1000));
@@ -478,8 +506,8 @@ StationConfig loadStationConfig(const std::string& path) {
 WorldConfig parseWorldConfig(const std::string& yaml, const std::string& source, const std::string& folder) {
   const YamlReader r(source, folder);
   const YamlSection root(r, r.parse(yaml), "",
-                         {"model", "follower_arm", "leader_arm", "drives", "mouse", "keys", "time", "experiment",
-                          "connect_timeout_s"});
+                         {"model", "follower_arm", "leader_arm", "drives", "mouse", "keys", "uinput", "time",
+                          "experiment", "connect_timeout_s"});
   if (!root.present()) r.fail("", "empty: model.urdf, follower_arm, leader_arm and drives are required");
   WorldConfig c;
   c.source = source;
@@ -519,6 +547,7 @@ WorldConfig parseWorldConfig(const std::string& yaml, const std::string& source,
   keys.string("name", c.keys.name);
   if (c.keys.name.size() > 79) keys.fail("name", "at most 79 characters (uinput's limit)");
   readKeyCodes(keys, c.keys.keys);
+  root.boolean("uinput", c.uinput);
 
   readTime(root, c.time);
   const YamlSection experiment = root.section("experiment", {"path_turns", "target_seconds", "approach_scale"});

@@ -5,7 +5,9 @@
 /// config/templates/*.yaml for a real robot). Every key has a unit and a range; a bad file is a
 /// ConfigError naming the file, the key and the reason, and nothing starts.
 ///
-/// Times are given in the files in milliseconds (keys ending in _ms) and held here in ns.
+/// Times are given in the files in milliseconds (keys ending in _ms) and held here in ns; the keys,
+/// their units, ranges and defaults are in config/templates/*.yaml, the rules in
+/// docs/configuration.md.
 
 #include <cstdint>
 #include <string>
@@ -32,9 +34,9 @@ struct TimeSettings {
 struct RobotConfig {
   std::string source;            ///< the file it was read from (for messages)
   std::string urdf;              ///< the follower's model (path, relative to the file's folder)
-  std::string stack;             ///< the follower's HQP stack file (likewise); the program loads it
+  std::string stack;             ///< the follower's HQP stack file (likewise); the loader reads it
                                  ///< against the model into control.stack (loadStackSettings)
-  exec::RobotSettings control;         ///< control: gains, bounds, limits, supervision (stack: defaults)
+  exec::RobotSettings control;   ///< control: gains, bounds, limits, supervision, the stack
   hal::UdpArmSettings arm;       ///< the follower arm (name "follower arm")
   std::string can_interface = "vcan0";
   hal::Cia402BaseSettings base;  ///< the four drives
@@ -47,10 +49,15 @@ struct RobotConfig {
 struct StationConfig {
   std::string source;
   std::string urdf;                    ///< the leader's model (the same arm kind)
-  exec::StationSettings control;             ///< interface, mappings, leader impedance, supervision
+  exec::StationSettings control;       ///< interface, mappings, leader impedance, supervision;
+                                       ///< pivot: as given, else the leader's tip at
+                                       ///< leader_impedance.nullspace_posture (as teleloco sim)
   hal::UdpArmSettings leader;          ///< with interface arm (name "leader arm")
   hal::EvdevMouseSettings mouse;       ///< with interface mouse
   hal::EvdevKeyboardSettings keys;     ///< mode keys and the engage key (both interfaces)
+  /// false (`keys: none`): no keyboard; the station stays in control.initial_mode and cannot
+  /// re-engage after a loss (a machine without input devices, e.g. a CI host).
+  bool keyboard = true;
   hal::UdpLinkSettings link;           ///< the station's end (name "station link")
   TimeSettings time;
   std::string log = "station.csv";     ///< the station's status log, relative to --out
@@ -67,6 +74,9 @@ struct WorldConfig {
   sim::Cia402Settings drives;           ///< must match the robot's base settings
   sim::UinputMouseSettings mouse;       ///< the virtual 3D mouse (mouse interface)
   sim::UinputKeyboardSettings keys;     ///< the virtual keyboard (both interfaces)
+  /// false (`uinput: false`): neither virtual device (a kernel without uinput); the arm
+  /// interface only, with a station without keys.
+  bool uinput = true;
   TimeSettings time;
   /// Short variants for CI (issue #10 §4): fewer turns of the path, a shorter minute, the base
   /// starting closer. 1: the paper's experiments.
@@ -78,8 +88,9 @@ struct WorldConfig {
 };
 
 /// Each reads the file at path, resolves relative paths against the file's folder (and checks the
-/// files exist) and checks every value (the settings' own validate() included). Throws
-/// ConfigError("<path>: <key>: <reason>").
+/// files exist), parses the URDF, and checks every value (the settings' own validate() included).
+/// Throws ConfigError("<path>: <key>: <reason>"), e.g. "robot.yaml: base.nodes[2]: node id 1 is
+/// base.nodes[0] as well"; a YAML syntax error names the line ("<path>: line 7, column 3: …").
 RobotConfig loadRobotConfig(const std::string& path);
 StationConfig loadStationConfig(const std::string& path);
 WorldConfig loadWorldConfig(const std::string& path);

@@ -17,7 +17,7 @@
 #include "firmware/programs/stop_signal.h"
 #include "firmware/teleop/robot_system.h"
 #include "hal/linux/realtime_clock.h"
-#include "hal/linux/socketcan.h"
+#include "hal/linux/can_transports.h"
 
 namespace teleloco::cli {
 namespace {
@@ -25,6 +25,7 @@ namespace {
 struct RobotArguments {
   std::string config;
   std::string out = ".";
+  double time_scale = 0.0;  ///< overrides the file's when > 0
 };
 
 /// The end-of-run summary a HIL script reads (and a person, in the terminal).
@@ -46,6 +47,7 @@ int runRobot(const RobotArguments& arguments) {
     config = programs::loadRobotConfig(arguments.config);
     model = loadUrdfModel(config.urdf);
     config.control.stack = loadStackSettings(config.stack, model);
+    if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
   } catch (const ConfigError& e) {
     std::cerr << "teleloco robot: " << e.what() << '\n';
     return kExitBadInput;
@@ -63,8 +65,8 @@ int runRobot(const RobotArguments& arguments) {
   try {
     hal::ScaledClock clock(config.time.time_scale);
     hal::UdpArm arm(config.arm, clock);
-    can::SocketCanTransport bus(config.can_interface);
-    hal::Cia402Base base(config.base, bus, clock);
+    const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
+    hal::Cia402Base base(config.base, *bus, clock);
     hal::UdpRobotLink link(config.link, clock);
     exec::TelemetryRing ring;
     exec::CsvLogWriter writer(arguments.out + "/" + config.log, ring);
@@ -100,6 +102,8 @@ Subcommand addRobotCommand(CLI::App& parent) {
       ->required()
       ->check(CLI::ExistingFile);
   app->add_option("--out", arguments->out, "folder for the telemetry and the summary (created)")->capture_default_str();
+  app->add_option("--time-scale", arguments->time_scale, "overrides time.time_scale (the same in all three programs)")
+      ->check(CLI::Range(1e-3, 1.0));
   return {app, [arguments] { return runRobot(*arguments); }};
 }
 

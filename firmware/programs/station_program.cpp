@@ -12,7 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "control/model/urdf_loader.h"
@@ -31,6 +33,8 @@ namespace {
 struct StationArguments {
   std::string config;
   std::string out = ".";
+  double time_scale = 0.0;  ///< overrides the file's when > 0
+  std::optional<exec::OperatorInterface> interface;  ///< overrides the file's
 };
 
 /// What the status thread shows, copied out of the loop after every tick (lock-free).
@@ -110,6 +114,8 @@ int runStation(const StationArguments& arguments) {
   try {
     config = programs::loadStationConfig(arguments.config);
     model = loadUrdfModel(config.urdf);
+    if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
+    if (arguments.interface) config.control.interface = *arguments.interface;
   } catch (const ConfigError& e) {
     std::cerr << "teleloco station: " << e.what() << '\n';
     return kExitBadInput;
@@ -135,10 +141,11 @@ int runStation(const StationArguments& arguments) {
     } else {
       mouse = std::make_unique<hal::EvdevMouse>(config.mouse, &clock);
     }
-    hal::EvdevKeyboard keys(config.keys, &clock);
+    std::unique_ptr<hal::EvdevKeyboard> keys;
+    if (config.keyboard) keys = std::make_unique<hal::EvdevKeyboard>(config.keys, &clock);
     hal::UdpStationLink link(config.link, clock);
     exec::StationSystem station(model, config.control,
-                                exec::StationDevices{link, &keys, mouse.get(), leader.get()});
+                                exec::StationDevices{link, keys.get(), mouse.get(), leader.get()});
     exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive(
         clock, station, exec::StationSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
     std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
@@ -154,6 +161,9 @@ int runStation(const StationArguments& arguments) {
     station.stop();  // the leader's output safe first, then the files
     done = true;
     status.join();
+    std::ofstream(arguments.out + "/station-summary.json")
+        << "{\n  \"ticks\": " << ticks << ",\n  \"late_ticks\": " << late << ",\n  \"faults_seen\": "
+        << station.faultsSeen() << ",\n  \"link_received\": " << link.counters().received << "\n}\n";
     std::cerr << "teleloco station: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
               << " ticks (" << late << " late), faults seen 0x" << std::hex << station.faultsSeen() << std::dec
               << '\n';
@@ -174,6 +184,12 @@ Subcommand addStationCommand(CLI::App& parent) {
       ->required()
       ->check(CLI::ExistingFile);
   app->add_option("--out", arguments->out, "folder for the station's log (created)")->capture_default_str();
+  app->add_option("--time-scale", arguments->time_scale, "overrides time.time_scale (the same in all three programs)")
+      ->check(CLI::Range(1e-3, 1.0));
+  const std::map<std::string, exec::OperatorInterface> interfaces = {
+      {"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
+  app->add_option("--interface", arguments->interface, "arm | mouse: overrides the file's interface")
+      ->transform(CLI::CheckedTransformer(interfaces, CLI::ignore_case));
   return {app, [arguments] { return runStation(*arguments); }};
 }
 

@@ -72,8 +72,15 @@ Subcommand addSimCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--time-limit", o.time_limit, "stop after this simulated time [s] (0: the experiment's own)")
       ->check(CLI::Range(0.0, 3600.0));
-  app->add_option("--link-latency", o.link_latency, "leader→follower link latency [ticks]")
-      ->check(CLI::Range(0, 31));
+  app->add_option("--link-latency", o.link_latency, "station↔robot link latency each way [ticks]")
+      ->check(CLI::Range(0, 63));
+  app->add_option("--path-turns", o.length.path_turns, "a shorter path tracking: turns to draw, (0, 5]")
+      ->check(CLI::Range(0.01, 5.0));
+  app->add_option("--target-seconds", o.length.target_seconds, "a shorter target selection window [s], (0, 60]")
+      ->check(CLI::Range(0.1, 60.0));
+  app->add_option("--approach-scale", o.length.approach_scale,
+                  "the base starts this fraction of its way from the table, (0, 1]")
+      ->check(CLI::Range(0.01, 1.0));
   app->add_flag("--realtime", o.realtime, "pace the run to the wall clock (1 simulated s per s)");
   app->add_flag("!--no-plots", arguments->plots, "skip the gnuplot figures");
   return {app, [arguments] { return runSim(*arguments); }};

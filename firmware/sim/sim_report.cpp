@@ -8,7 +8,6 @@
 #include <ostream>
 
 namespace teleloco::simrun {
-namespace {
 
 nlohmann::json experimentMetrics(const SimExperiment& experiment) {
   nlohmann::json j;
@@ -33,7 +32,6 @@ nlohmann::json experimentMetrics(const SimExperiment& experiment) {
   return j;
 }
 
-}  // namespace
 
 const char* toString(Experiment experiment) {
   return experiment == Experiment::kPathTracking ? "path-tracking" : "target-selection";

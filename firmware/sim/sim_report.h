@@ -4,11 +4,16 @@
 /// summary table on stdout, and the Fig. 5-style plots drawn by gnuplot from log.csv.
 
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "firmware/sim/sim_run.h"
 
 namespace teleloco::simrun {
+
+/// The referee's measures of an experiment (Tables I–II), as `teleloco sim` and `teleloco world`
+/// report them.
+nlohmann::json experimentMetrics(const SimExperiment& experiment);
 
 /// The metrics of the run as one JSON document (pretty-printed).
 std::string metricsJson(const SimRun& run, const SimSummary& summary);

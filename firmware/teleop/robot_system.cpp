@@ -52,13 +52,15 @@ RobotSystem::RobotSystem(const Model& model, const RobotSettings& settings, cons
 }
 
 void RobotSystem::start(hal::Nanoseconds now) {
-  bringUp(devices_.follower);
+  // The slow bring-ups first: an arm in torque control expects an answer every period from the
+  // moment it starts (it stops itself after 20 missed ones), so it comes last, just before the loop.
   bringUp(devices_.base);
   bringUp(devices_.link);
+  bringUp(devices_.follower);
   if (devices_.follower.read(follower_state_) != hal::Status::kOk || !finite(follower_state_.q)) {
     throw std::runtime_error(std::string(devices_.follower.name()) + ": no valid first state");
   }
-  last_follower_sequence_ = follower_state_.sequence;
+  follower_sequence_.start(follower_state_.sequence, now);
   updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
   follower_.reset(follower_data_.q, toVec(follower_state_.tau_measured));
   reference_.anchor(follower_data_.oMtip);
@@ -98,10 +100,9 @@ void RobotSystem::readDevices(hal::Nanoseconds now) {
   fault(late_in_row_ <= settings_.overrun_limit, kFaultOverrun);
 
   const bool ok = devices_.follower.read(follower_state_) == hal::Status::kOk && follower_state_.faults == 0 &&
-                  follower_state_.sequence > last_follower_sequence_ &&
+                  follower_sequence_.update(follower_state_.sequence, now, settings_.stale_timeout) &&
                   now - follower_state_.stamp <= settings_.stale_timeout && finite(follower_state_.q) &&
                   finite(follower_state_.dq);
-  last_follower_sequence_ = std::max(last_follower_sequence_, follower_state_.sequence);
   fault(ok, kFaultFollowerState);
   if (ok) updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
   fault(base_ok_, kFaultBaseState);
@@ -124,7 +125,8 @@ void RobotSystem::receiveCommand(hal::Nanoseconds now) {
   const bool healthy = ((faults_now_ | faults_) & ~kFaultLink) == 0;
   const bool engage = fresh && (command_.flags & hal::kLinkFlagEngage) != 0;
   const hal::LinkState state = supervisor_.update(now, fresh, healthy, engage);
-  fault(supervisor_.age(now) <= settings_.link.lost, kFaultLink);
+  // Before the first command the robot waits for its station (holding): a state, not a fault.
+  fault(!have_command_ || supervisor_.age(now) <= settings_.link.lost, kFaultLink);
 
   const bool station_live =
       command_.station_state == hal::LinkState::kLive || (command_.flags & hal::kLinkFlagEngage) != 0;

@@ -21,6 +21,7 @@
 #include "firmware/telemetry/csv_log_writer.h"
 #include "firmware/teleop/link_supervisor.h"
 #include "firmware/teleop/teleop_settings.h"
+#include "firmware/teleop/teleop_util.h"
 #include "hal/arm.h"
 #include "hal/base.h"
 #include "hal/link.h"
@@ -118,7 +119,7 @@ class RobotSystem {
   // Measured.
   hal::ArmState follower_state_{};
   hal::BaseState base_state_{};
-  std::uint64_t last_follower_sequence_ = 0;
+  SequenceWatch follower_sequence_;
   bool base_ok_ = true;   ///< of the newest base exchange (its own frame)
   hal::Nanoseconds last_tick_ = -1;
   int late_in_row_ = 0;

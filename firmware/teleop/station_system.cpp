@@ -1,5 +1,6 @@
 #include "firmware/teleop/station_system.h"
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -16,9 +17,10 @@ constexpr hal::Nanoseconds kTick = hal::kMillisecond;
 constexpr hal::Nanoseconds kMicro = 1000;
 constexpr int kMouseDivider = 20;  ///< the 3D mouse's 50 Hz
 
-/// A stamp from the future, or older than the last one, is a broken device clock.
+/// A stamp from the future, or older than the last one, is a broken device clock; 0 says the
+/// device has had no event yet.
 bool plausibleStamp(hal::Nanoseconds stamp, hal::Nanoseconds last, hal::Nanoseconds now) {
-  return stamp <= now && stamp >= last;
+  return stamp == 0 || (stamp <= now && stamp >= last);
 }
 
 }  // namespace
@@ -27,8 +29,9 @@ StationSystem::StationSystem(const Model& model, const StationSettings& settings
     : model_(model),
       settings_(settings),
       devices_(devices),
-      mouse_(settings.mouse_axes, settings.mouse_mapping, hal::toSeconds(kMouseDivider * kTick)),
-      arm_(settings.leader_impedance, settings.handle_planner, settings.pivot, settings.alignment, settings.scale),
+      mouse_(settings.mouse_axes, settings.mouse_mapping, hal::toSeconds(kMouseDivider * kTick), settings.initial_mode),
+      arm_(settings.leader_impedance, settings.handle_planner, settings.pivot, settings.alignment, settings.scale,
+           settings.initial_mode),
       leader_safety_(model.tau_max, settings.leader_torque_rate_max),
       supervisor_(settings.link) {
   if (const char* problem = validate(settings.mouse_axes); *problem != '\0') {
@@ -43,8 +46,8 @@ StationSystem::StationSystem(const Model& model, const StationSettings& settings
   if (settings.interface == OperatorInterface::kMouse && !devices.mouse) {
     throw std::invalid_argument("the 3D mouse interface needs a mouse device");
   }
-  if (settings.interface == OperatorInterface::kArm && (!devices.keys || !devices.leader)) {
-    throw std::invalid_argument("the arm interface needs a leader arm and a keyboard");
+  if (settings.interface == OperatorInterface::kArm && !devices.leader) {
+    throw std::invalid_argument("the arm interface needs a leader arm");
   }
   if (!(settings.scale > 0.0) || !std::isfinite(settings.scale)) {
     throw std::invalid_argument("the arm interface's motion scale must be positive");
@@ -56,6 +59,7 @@ StationSystem::StationSystem(const Model& model, const StationSettings& settings
 }
 
 void StationSystem::start(hal::Nanoseconds now) {
+  // The leader arm last, just before the loop (it expects an answer every period once started).
   bringUp(devices_.link);
   if (devices_.keys) bringUp(*devices_.keys);
   if (devices_.mouse) bringUp(*devices_.mouse);
@@ -64,12 +68,13 @@ void StationSystem::start(hal::Nanoseconds now) {
     if (devices_.leader->read(leader_state_) != hal::Status::kOk || !finite(leader_state_.q)) {
       throw std::runtime_error(std::string(devices_.leader->name()) + ": no valid first state");
     }
-    last_leader_sequence_ = leader_state_.sequence;
+    leader_sequence_.start(leader_state_.sequence, now);
     updateModel(model_, leader_data_, toVec(leader_state_.q), toVec(leader_state_.dq));
     arm_.anchor(leader_data_.oMtip);
     leader_safety_.reset(toVec(leader_state_.tau_measured));
   }
-  last_mouse_stamp_ = last_key_stamp_ = now;
+  // Any first stamp is plausible (an input may have been idle since before the station started).
+  last_mouse_stamp_ = last_key_stamp_ = std::numeric_limits<hal::Nanoseconds>::min();
   supervisor_.start(now);
 }
 
@@ -111,17 +116,16 @@ void StationSystem::readDevices(hal::Nanoseconds now) {
   dt_ = std::clamp(hal::toSeconds(elapsed), 0.5e-3, 5e-3);
   if (devices_.leader) {
     const bool ok = devices_.leader->read(leader_state_) == hal::Status::kOk && leader_state_.faults == 0 &&
-                    leader_state_.sequence > last_leader_sequence_ &&
+                    leader_sequence_.update(leader_state_.sequence, now, settings_.stale_timeout) &&
                     now - leader_state_.stamp <= settings_.stale_timeout && finite(leader_state_.q) &&
                     finite(leader_state_.dq);
-    last_leader_sequence_ = std::max(last_leader_sequence_, leader_state_.sequence);
     fault(ok, kStationFaultLeader);
   }
   engage_key_ = false;
   if (devices_.keys) {
     const bool ok = devices_.keys->read(key_state_) == hal::Status::kOk && key_state_.faults == 0 &&
                     plausibleStamp(key_state_.stamp, last_key_stamp_, now);
-    if (ok) last_key_stamp_ = key_state_.stamp;
+    if (ok && key_state_.stamp != 0) last_key_stamp_ = key_state_.stamp;
     fault(ok, kStationFaultKeys);
     if (!ok) key_state_.held = 0;
     engage_key_ = keys_[hal::kKeyEngage].update(key_state_.isHeld(hal::kKeyEngage), hal::toSeconds(now));
@@ -132,7 +136,7 @@ void StationSystem::mouseInterface(hal::Nanoseconds now) {
   if (settings_.interface != OperatorInterface::kMouse) return;
   const bool ok = devices_.mouse->read(mouse_state_) == hal::Status::kOk && mouse_state_.faults == 0 &&
                   plausibleStamp(mouse_state_.stamp, last_mouse_stamp_, now);
-  if (ok) last_mouse_stamp_ = mouse_state_.stamp;
+  if (ok && mouse_state_.stamp != 0) last_mouse_stamp_ = mouse_state_.stamp;
   mouse_ok_ = ok;
   fault(ok, kStationFaultMouse);
   // The operator's input counts only while engaged: otherwise the mouse is ignored.

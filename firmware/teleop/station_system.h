@@ -19,6 +19,7 @@
 #include "firmware/executive/frame_table.h"
 #include "firmware/teleop/link_supervisor.h"
 #include "firmware/teleop/teleop_settings.h"
+#include "firmware/teleop/teleop_util.h"
 #include "hal/arm.h"
 #include "hal/keyboard.h"
 #include "hal/link.h"
@@ -38,7 +39,9 @@ enum StationFault : std::uint32_t {
 
 struct StationDevices {
   hal::StationLink& link;
-  hal::Keyboard* keys = nullptr;   ///< mode keys (arm interface) and the engage key (both)
+  /// Mode keys (arm interface) and the engage key (both). Optional: without it the station stays
+  /// in its initial mode and cannot re-engage after a loss.
+  hal::Keyboard* keys = nullptr;
   hal::Mouse* mouse = nullptr;     ///< with OperatorInterface::kMouse
   hal::Arm* leader = nullptr;      ///< with OperatorInterface::kArm
 };
@@ -93,7 +96,7 @@ class StationSystem {
   hal::ArmState leader_state_{};
   hal::MouseState mouse_state_{};
   hal::KeyState key_state_{};
-  std::uint64_t last_leader_sequence_ = 0;
+  SequenceWatch leader_sequence_;
   hal::Nanoseconds last_mouse_stamp_ = 0;
   hal::Nanoseconds last_key_stamp_ = 0;
   bool mouse_ok_ = true;  ///< of the newest mouse sample (50 Hz): its fault lasts until the next

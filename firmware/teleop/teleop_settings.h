@@ -8,6 +8,7 @@
 #include "control/follower/joint_impedance.h"
 #include "control/hqp/stack.h"
 #include "control/interfaces/leader_arm.h"
+#include "control/interfaces/modes.h"
 #include "control/interfaces/motion_axis_processor.h"
 #include "control/interfaces/mouse_mapping.h"
 #include "control/interfaces/operator_reference.h"
@@ -20,6 +21,8 @@ enum class OperatorInterface : unsigned char { kMouse, kArm };
 
 struct StationSettings {
   OperatorInterface interface = OperatorInterface::kArm;
+  /// The control mode at start-up (a station without mode keys stays in it).
+  ControlMode initial_mode = ControlMode::kLocomotion;
   // User interface I, the 3D mouse.
   MotionAxisSettings mouse_axes{};
   MouseMappingSettings mouse_mapping{};

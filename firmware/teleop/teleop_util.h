@@ -10,6 +10,7 @@
 #include "control/interfaces/mode_manager.h"
 #include "control/model/types.h"
 #include "hal/arm.h"
+#include "hal/time.h"
 
 namespace teleloco::exec {
 
@@ -39,6 +40,30 @@ inline Pose unpackPose(const std::array<double, 3>& position, const std::array<d
   const Eigen::Quaterniond quaternion(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
   return {quaternion.normalized().toRotationMatrix(), fromArray(position)};
 }
+
+/// An arm's state must advance. A tick may read the same state again (the arm's cycle and the
+/// loop's are not in phase over a network), but a sequence that goes back, or stands still for
+/// longer than the stale timeout while the driver keeps stamping it fresh, is a fault.
+class SequenceWatch {
+ public:
+  void start(std::uint64_t sequence, hal::Nanoseconds now) {
+    last_ = sequence;
+    advanced_ = now;
+  }
+  /// True if the state is acceptable at now.
+  bool update(std::uint64_t sequence, hal::Nanoseconds now, hal::Nanoseconds timeout) {
+    if (sequence < last_) return false;
+    if (sequence > last_) {
+      last_ = sequence;
+      advanced_ = now;
+    }
+    return now - advanced_ <= timeout;
+  }
+
+ private:
+  std::uint64_t last_ = 0;
+  hal::Nanoseconds advanced_ = 0;
+};
 
 inline std::uint8_t toByte(ControlMode mode) { return mode == ControlMode::kManipulation ? 1 : 0; }
 inline std::uint8_t toByte(MotionMode mode) { return mode == MotionMode::kRotation ? 1 : 0; }

@@ -1,10 +1,14 @@
 #pragma once
 /// @file can_transport.h
 /// The small CAN interface the CANopen logic sits on, so that the same master and the same
-/// drive emulator run over the kernel's SocketCAN (hal/linux/socketcan) and over an in-memory
-/// bus in host tests (sim_hal/devices/memory_can_bus). Both calls never block and never throw.
+/// drive emulator run over the kernel's SocketCAN (hal/linux/socketcan), over UDP between two
+/// hosts (hal/linux/udp_can, docs/protocols.md §2.6) and over an in-memory bus in host tests
+/// (sim_hal/devices/memory_can_bus). Both calls never block and never throw. Below it, what the
+/// kernel-backed transports share: SocketCAN's identifier flags, the frames send() accepts, the
+/// mapping of a failed write, the bound on what one receive() may skip.
 
 #include <array>
+#include <cerrno>
 #include <cstdint>
 
 namespace teleloco::can {
@@ -40,5 +44,25 @@ class Transport {
   virtual bool receive(Frame& frame) = 0;
   virtual const BusStatus& status() const = 0;
 };
+
+/// SocketCAN's identifier flag bits (linux/can.h `can_id`), also those of the UDP wire (§2.6).
+inline constexpr std::uint32_t kExtendedFlag = 0x80000000u;  ///< EFF: a 29-bit identifier
+inline constexpr std::uint32_t kRemoteFlag = 0x40000000u;    ///< RTR: a remote frame
+inline constexpr std::uint32_t kErrorFlag = 0x20000000u;     ///< ERR: an error frame
+inline constexpr std::uint32_t kStandardIdMask = 0x7FFu;          ///< 11 bits (CAN 2.0A)
+inline constexpr std::uint32_t kExtendedIdMask = 0x1FFFFFFFu;     ///< 29 bits (CAN 2.0B)
+
+/// What Transport::send() carries: a CAN 2.0A data frame (no flag bits, id ≤ 0x7FF, DLC ≤ 8).
+inline bool isStandardDataFrame(const Frame& frame) { return frame.id <= kStandardIdMask && frame.dlc <= 8; }
+
+/// send()'s answer to a write that failed with `error` (an errno): a full transmit queue
+/// (ENOBUFS, EAGAIN = EWOULDBLOCK) drops the frame with kQueueFull; anything else is kError.
+inline SendResult sendResultOf(int error) {
+  return error == ENOBUFS || error == EAGAIN ? SendResult::kQueueFull : SendResult::kError;
+}
+
+/// Frames (or datagrams) one receive() consumes without returning one, at most: error frames,
+/// frames it skips, malformed datagrams. Bounds the call against a flood of them.
+inline constexpr int kMaxSkippedPerReceive = 16;
 
 }  // namespace teleloco::can

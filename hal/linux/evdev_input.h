@@ -131,7 +131,7 @@ class EvdevBackend : public LifecycleDevice<Interface>, protected EvdevInputThre
   void publish(Nanoseconds now) override {
     State s;
     events_.sample(now, s);
-    if (clock_) s.stamp = clock_->fromMonotonic(s.stamp);
+    if (clock_ && s.stamp != 0) s.stamp = clock_->fromMonotonic(s.stamp);  // 0: no event yet
     latest_.publish(s);
   }
   void onUnplug(Nanoseconds now) override {

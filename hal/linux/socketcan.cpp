@@ -15,7 +15,8 @@
 namespace teleloco::can {
 namespace {
 
-constexpr int kMaxErrorFramesPerReceive = 16;  // bounds the skip over a flood of error frames
+static_assert(kExtendedFlag == CAN_EFF_FLAG && kRemoteFlag == CAN_RTR_FLAG && kErrorFlag == CAN_ERR_FLAG);
+static_assert(kStandardIdMask == CAN_SFF_MASK && kExtendedIdMask == CAN_EFF_MASK);
 
 [[noreturn]] void fail(const std::string& interface, const char* step, int error) {
   throw std::runtime_error("CAN interface " + interface + ": " + step + ": " + std::strerror(error));
@@ -43,19 +44,18 @@ SocketCanTransport::SocketCanTransport(const std::string& interface) {
 }
 
 SendResult SocketCanTransport::send(const Frame& frame) {
-  if (frame.id > CAN_SFF_MASK || frame.dlc > 8) return SendResult::kError;  // not a CAN 2.0A frame
+  if (!isStandardDataFrame(frame)) return SendResult::kError;
   can_frame out{};
   out.can_id = frame.id;
   out.len = frame.dlc;
   std::memcpy(out.data, frame.data.data(), out.len);
   const long n = ::write(fd_.get(), &out, sizeof out);
   if (n == static_cast<long>(sizeof out)) return SendResult::kOk;
-  if (n < 0 && (errno == ENOBUFS || errno == EAGAIN)) return SendResult::kQueueFull;
-  return SendResult::kError;
+  return n < 0 ? sendResultOf(errno) : SendResult::kError;
 }
 
 bool SocketCanTransport::receive(Frame& frame) {
-  for (int i = 0; i < kMaxErrorFramesPerReceive; ++i) {
+  for (int i = 0; i < kMaxSkippedPerReceive; ++i) {
     can_frame in{};
     const long n = ::read(fd_.get(), &in, sizeof in);
     if (n != static_cast<long>(sizeof in)) return false;  // none pending (EAGAIN) or an error

@@ -69,14 +69,17 @@ void checkImpairment(const std::string& name, const Impairment& i) {
   checkProbability(name + ".duplicate_probability", i.duplicate_probability);
 }
 
-/// The address in network byte order; only 127.0.0.0/8, so the relay can never reach off the host.
-std::uint32_t parseLoopback(const std::string& address) {
+/// The address in network byte order; only 127.0.0.0/8 (loopback) and 10.0.0.0/8 (the tests'
+/// own namespaces and veth pairs), so the relay can never reach a real network.
+std::uint32_t parseAllowed(const std::string& field, const std::string& address) {
   in_addr parsed{};
   if (::inet_pton(AF_INET, address.c_str(), &parsed) != 1) {
-    fail("address", "must be a dotted IPv4 address in 127.0.0.0/8 (got \"" + address + "\")");
+    fail(field, "must be a dotted IPv4 address in 127.0.0.0/8 or 10.0.0.0/8 (got \"" + address + "\")");
   }
-  if ((ntohl(parsed.s_addr) >> 24) != 127U) {
-    fail("address", "must be in 127.0.0.0/8, loopback only (got \"" + address + "\")");
+  const std::uint32_t first = ntohl(parsed.s_addr) >> 24;
+  if (first != 127U && first != 10U) {
+    fail(field, "must be in 127.0.0.0/8 (loopback) or 10.0.0.0/8 (test namespaces) only (got \"" + address +
+                    "\")");
   }
   return parsed.s_addr;
 }
@@ -120,7 +123,17 @@ constexpr std::size_t index(Direction d) { return static_cast<std::size_t>(d); }
 }  // namespace
 
 UdpImpairmentRelay::UdpImpairmentRelay(RelaySettings settings) {
-  address_ = parseLoopback(settings.address);
+  const std::uint32_t address_a = parseAllowed("address", settings.address);
+  if (settings.address_b.empty()) {
+    settings.address_b = settings.address;
+  } else {
+    (void)parseAllowed("address_b", settings.address_b);
+  }
+  const std::uint32_t target_address_b =
+      settings.target_address_b.empty() ? parseAllowed("address_b", settings.address_b)
+                                        : parseAllowed("target_address_b", settings.target_address_b);
+  target_addresses_[index(Direction::kAToB)] = target_address_b;
+  target_addresses_[index(Direction::kBToA)] = address_a;
   checkImpairment("a_to_b", settings.a_to_b);
   checkImpairment("b_to_a", settings.b_to_a);
 
@@ -139,7 +152,7 @@ UdpImpairmentRelay::UdpImpairmentRelay(RelaySettings settings) {
   }
 
   fd_a_ = openSocket(settings.address, settings.port_a, "A");
-  fd_b_ = openSocket(settings.address, settings.port_b, "B");
+  fd_b_ = openSocket(settings.address_b, settings.port_b, "B");
   port_a_ = net::localPort(fd_a_.get());
   port_b_ = net::localPort(fd_b_.get());
   for (const auto& [field, port] :
@@ -280,7 +293,7 @@ void UdpImpairmentRelay::releaseDue(Nanoseconds now) {
     pop();
     Lane& l = lane(s.direction);
     const std::uint16_t port = targets_[index(s.direction)].load();
-    const sockaddr_in to = socketAddress(address_, port);
+    const sockaddr_in to = socketAddress(target_addresses_[index(s.direction)], port);
     const std::byte* data = payload_.get() + slot * kMaxDatagram;
     const auto send = [&] {
       return ::sendto(outputFd(s.direction), data, s.size, 0,

@@ -1,8 +1,8 @@
 #pragma once
 /// @file udp_impairment_relay.h
-/// A deterministic, seeded UDP impairment relay on loopback, in place of netem (which this
-/// machine's kernel lacks). It owns two sockets, A and B: what arrives at A goes out of B to
-/// address:target_b, what arrives at B goes out of A to address:target_a, after per-direction
+/// A deterministic, seeded UDP impairment relay, in place of netem (which this machine's kernel
+/// lacks). It owns two sockets, A and B: what arrives at A goes out of B to
+/// target_address_b:target_b, what arrives at B goes out of A to address:target_a, after per-direction
 /// loss (random, in bursts, injected), a fixed delay plus uniform jitter (which reorders) and
 /// duplication. Every decision is drawn from a seeded per-direction std::mt19937_64 in
 /// datagram-arrival order, a fixed number of draws per datagram, so the same seed and the same
@@ -40,13 +40,24 @@ struct Impairment {
 
 enum class Direction : std::uint8_t { kAToB, kBToA };
 
+/// Every address must be a dotted IPv4 address in 127.0.0.0/8 (loopback) or 10.0.0.0/8 (the
+/// private range of the tests' own network namespaces and veth pairs): a relay never binds or
+/// targets anything else, so it cannot reach a real network.
+///
+/// Side A's peer is on A's own address (B→A datagrams go to address:target_a); side B's is at
+/// target_address_b, by default B's own bind address. So one relay may join two networks: A on
+/// 127.0.0.1 for a program in its namespace, B on a veth address towards a peer in another
+/// namespace (tests/hil/host_netns_run.sh).
 struct RelaySettings {
-  std::string address = "127.0.0.1";  ///< bind address of both sockets, in 127.0.0.0/8; the
-                                      ///< targets are on the same address
+  std::string address = "127.0.0.1";  ///< bind address of socket A (and of B if address_b is
+                                      ///< empty); B→A datagrams go to this address
+  std::string address_b;              ///< bind address of socket B; empty: address
+  std::string target_address_b;       ///< where A→B datagrams go; empty: B's bind address
   std::uint16_t port_a = 0;           ///< 0: ephemeral; the bound port is portA()
   std::uint16_t port_b = 0;           ///< 0: ephemeral; the bound port is portB()
   std::uint16_t target_a = 0;  ///< what arrives at B goes out of A to address:target_a (0: unset)
-  std::uint16_t target_b = 0;  ///< what arrives at A goes out of B to address:target_b (0: unset)
+  std::uint16_t target_b = 0;  ///< what arrives at A goes out of B to target_address_b:target_b
+                               ///< (0: unset)
   Impairment a_to_b;
   Impairment b_to_a;
   std::uint64_t seed = 1;
@@ -78,7 +89,8 @@ class UdpImpairmentRelay {
   static constexpr hal::Nanoseconds kStallThreshold = 15 * hal::kMillisecond;
   static constexpr hal::Nanoseconds kMaxHold = 60 * hal::kSecond;     ///< delay + jitter bound
 
-  /// Validates the settings (std::invalid_argument naming the field and the bad value), binds
+  /// Validates the settings (std::invalid_argument naming the field and the bad value; an address
+  /// outside 127.0.0.0/8 and 10.0.0.0/8 is one), binds
   /// both sockets (std::runtime_error naming the address, the port and strerror) and allocates
   /// the queue. The relay does not run until start().
   explicit UdpImpairmentRelay(RelaySettings settings);
@@ -142,7 +154,9 @@ class UdpImpairmentRelay {
   int inputFd(Direction d) const { return d == Direction::kAToB ? fd_a_.get() : fd_b_.get(); }
   int outputFd(Direction d) const { return d == Direction::kAToB ? fd_b_.get() : fd_a_.get(); }
 
-  std::uint32_t address_ = 0;  ///< network byte order
+  /// Per direction, where its datagrams go (kAToB: target_address_b, kBToA: address), network
+  /// byte order.
+  std::array<std::uint32_t, 2> target_addresses_{};
   net::FileDescriptor fd_a_;
   net::FileDescriptor fd_b_;
   std::uint16_t port_a_ = 0;

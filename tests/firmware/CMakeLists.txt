@@ -17,3 +17,7 @@ teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp t
 # `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons).
 teleloco_add_test(test_sim_run SOURCES test_sim_run.cpp
   LIBS teleloco_sim_run nlohmann_json::nlohmann_json)
+
+# The start-up configuration of the three deployed programs (config/hil, config/templates).
+teleloco_add_test(test_program_config SOURCES test_program_config.cpp test_program_config_errors.cpp
+  LIBS teleloco_program_config teleloco_urdf)

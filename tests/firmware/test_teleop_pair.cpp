@@ -55,7 +55,8 @@ class TeleopPairTest : public ::testing::Test {
     station_settings_.interface = interface;
     station_settings_.pivot.pose = pivot_;
     link_ = std::make_unique<sim::LoopbackLink>(latency);
-    StationDevices station{link_->station(), &keys_, &mouse_, interface == OperatorInterface::kArm ? &leader_ : nullptr};
+    StationDevices station{link_->station(), with_keys_ ? &keys_ : nullptr, &mouse_,
+                           interface == OperatorInterface::kArm ? &leader_ : nullptr};
     station_ = std::make_unique<StationSystem>(model_, station_settings_, station);
     robot_ = std::make_unique<RobotSystem>(model_, robot, RobotDevices{follower_, base_, link_->robot()}, *ring_);
     station_->start(clock_.now());
@@ -111,6 +112,7 @@ class TeleopPairTest : public ::testing::Test {
   Pose pivot_;
   VecN gravity_;
   int base_divider_ = 1;
+  bool with_keys_ = true;
   StationSettings station_settings_;
   std::unique_ptr<sim::LoopbackLink> link_;
   std::unique_ptr<TelemetryRing> ring_ = std::make_unique<TelemetryRing>();
@@ -187,7 +189,9 @@ TEST_F(TeleopPairTest, AStaleFollowerStateHoldsThePoseAndStopsTheBase) {
   ASSERT_GT(std::abs(base_.command.wheel_velocity[0]), 1.0);
   follower_.frozen = true;  // the driver stops delivering
   follower_.frozen_stamp = clock_.now();
-  tick();
+  run(50);
+  EXPECT_EQ(robot_->faults() & kFaultFollowerState, 0u) << "within the stale timeout";
+  run(2);
   EXPECT_NE(robot_->faults() & kFaultFollowerState, 0u);
   double previous = std::abs(base_.command.wheel_velocity[0]);
   for (int k = 0; k < 2000; ++k) {
@@ -238,8 +242,10 @@ TEST_F(TeleopPairTest, StampsFromTheFutureOrGoingBackAndARepeatedLeaderStateAreF
   run(100);
   ASSERT_EQ(station_->faults(), 0u);
   leader_.repeat = true;  // fresh stamps, the same state again
-  tick();
-  EXPECT_NE(station_->faults() & kStationFaultLeader, 0u);
+  run(40);
+  EXPECT_EQ(station_->faults() & kStationFaultLeader, 0u) << "a state read twice is jitter, not a fault";
+  run(20);
+  EXPECT_NE(station_->faults() & kStationFaultLeader, 0u) << "standing still past the stale timeout is";
 }
 
 // The review found the leader's safe torque written unguarded: a non-finite leader state made it
@@ -436,6 +442,23 @@ TEST_F(TeleopPairTest, TheArmInterfaceNeedsItsDevices) {
   sim::LoopbackLink link;
   EXPECT_THROW(StationSystem(model_, settings, StationDevices{link.station(), &keys_, &mouse_, nullptr}),
                std::invalid_argument);
+}
+
+TEST_F(TeleopPairTest, AStationWithoutKeysStartsInItsInitialModeAndTheHandleDrivesTheTip) {
+  with_keys_ = false;
+  station_settings_.initial_mode = ControlMode::kManipulation;
+  make(OperatorInterface::kArm);
+  run(50);
+  EXPECT_EQ(robot_->controlMode(), ControlMode::kManipulation);
+  EXPECT_TRUE(robot_->moving());
+  const Vec3 before = robot_->tipReference().pose.p;
+  VecN q = kQ0;
+  q(0) += 0.1;  // the operator turns the leader's base joint
+  setArm(leader_, q);
+  run(100);
+  EXPECT_GT((robot_->tipReference().pose.p - before).norm(), 0.02);
+  EXPECT_EQ(station_->faultsSeen(), 0u);
+  EXPECT_EQ(robot_->faultsSeen(), 0u);
 }
 
 TEST_F(TeleopPairTest, TicksOfBothSidesAllocateNothing) {

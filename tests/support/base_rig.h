@@ -1,8 +1,9 @@
 #pragma once
 /// @file base_rig.h
-/// The CiA 402 base driver's bench: four emulated drives and the driver on the in-memory CAN
-/// bus, in lockstep — the driver's waits sleep on a SimClock whose every millisecond steps the
-/// drives. Shared by the driver's tests and its benchmark.
+/// The CiA 402 base driver's bench: four emulated drives and the driver on one CAN bus, in
+/// lockstep — the driver's waits sleep on a SimClock whose every millisecond steps the drives.
+/// The bus is a parameter: the in-memory one (BaseRig), or two UDP ends on loopback
+/// (tests/support/udp_can_rig.h). Shared by the driver's tests and its benchmark.
 
 #include "hal/linux/cia402_base.h"
 #include "sim_hal/devices/cia402_drives.h"
@@ -22,12 +23,23 @@ inline hal::BaseState baseCycle(hal::Cia402Base& base, hal::Clock& clock, hal::N
   return state;
 }
 
-struct BaseRig : sim::Stepper {
-  explicit BaseRig(hal::Cia402BaseSettings settings = {})
+/// The in-memory bus as the rig's: endpoint 0 is the drives', 1 the driver's, 2 and 3 are free
+/// (a third node, an intruder). Every frame is delivered when it is sent.
+struct MemoryRigBus : sim::MemoryCanBus {
+  can::Transport& drivesEnd() { return endpoint(0); }
+  can::Transport& baseEnd() { return endpoint(1); }
+};
+
+/// Bus: default-constructible, owns the two ends, drivesEnd() and baseEnd(). The lockstep needs
+/// a frame sent by one side to be there when the other side next reads; a bus that does not
+/// deliver at once (UDP) makes its ends' receive() wait for what is in flight, bounded.
+template <class Bus>
+struct BasicBaseRig : sim::Stepper {
+  explicit BasicBaseRig(hal::Cia402BaseSettings settings = {})
       : cycle_period(settings.cycle),
-        drives(bus.endpoint(0), wheels),
+        drives(bus.drivesEnd(), wheels),
         clock(*this),
-        base(std::move(settings), bus.endpoint(1), clock) {}
+        base(std::move(settings), bus.baseEnd(), clock) {}
 
   hal::Nanoseconds stepSize() const override { return hal::kMillisecond; }
   void step() override {
@@ -49,11 +61,13 @@ struct BaseRig : sim::Stepper {
 
   hal::Nanoseconds cycle_period;
   hal::Nanoseconds now = 0;
-  sim::MemoryCanBus bus;
+  Bus bus;
   sim::IdealWheels wheels;
   sim::Cia402Drives drives;
   sim::SimClock clock;
   hal::Cia402Base base;
 };
+
+using BaseRig = BasicBaseRig<MemoryRigBus>;
 
 }  // namespace teleloco::test

@@ -9,3 +9,10 @@ teleloco_add_test(test_udp_link SOURCES test_udp_link.cpp LIBS teleloco_hal_linu
                   PROPERTIES RUN_SERIAL TRUE)
 teleloco_add_test(test_cia402_base SOURCES test_cia402_base.cpp LIBS teleloco_hal_linux teleloco_sim_devices)
 teleloco_add_test(test_evdev_events SOURCES test_evdev_events.cpp LIBS teleloco_evdev_events)
+# CAN over UDP (docs/protocols.md §2.6): the datagram, the transport on loopback, the transport
+# a configuration string names, and the base driver against the drives over it.
+teleloco_add_test(test_udp_can_wire SOURCES test_udp_can_wire.cpp LIBS teleloco_wire)
+teleloco_add_test(test_udp_can SOURCES test_udp_can.cpp LIBS teleloco_hal_linux)
+teleloco_add_test(test_can_transports SOURCES test_can_transports.cpp LIBS teleloco_hal_linux)
+teleloco_add_test(test_cia402_base_udp SOURCES test_cia402_base_udp.cpp
+                  LIBS teleloco_hal_linux teleloco_sim_devices)

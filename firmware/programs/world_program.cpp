@@ -1,0 +1,277 @@
+// `teleloco world --config FILE [--experiment ...] [--interface ...] [--manipulability on|off]
+// [--seed N] [--out DIR]`: the hardware of a hardware-in-the-loop run — the ODE world of one of
+// the paper's experiments with the synthetic operator and the referee (the same ExperimentRig
+// `teleloco sim` builds), behind the real protocols: both arms served over the arm protocol, the
+// four drives on the CAN interface, the 3D mouse and the keyboard through uinput. It waits for the
+// controllers to take torque control, runs the experiment on its clock, writes metrics.json and
+// exits; the controllers are stopped by whoever started them (toolchain/hil-run.sh).
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "control/model/urdf_loader.h"
+#include "firmware/programs/program_commands.h"
+#include "firmware/programs/program_config.h"
+#include "firmware/programs/stop_signal.h"
+#include "firmware/sim/experiment_rig.h"
+#include "firmware/sim/sim_report.h"
+#include "hal/linux/realtime_clock.h"
+#include "hal/linux/can_transports.h"
+#include "sim_hal/devices/world_arm_plant.h"
+
+namespace teleloco::cli {
+namespace {
+
+struct WorldArguments {
+  std::string config;
+  simrun::ExperimentOptions experiment;
+  bool manipulability = true;
+  std::string out = "teleloco-world";
+  double time_scale = 0.0;  ///< overrides the file's when > 0
+  bool linger = false;      ///< after the experiment, hold the arms until a signal
+  simrun::TrialLength length{-1.0, -1.0, -1.0};  ///< overrides the file's where ≥ 0
+};
+
+/// The operator's hands on the real input devices: the simulated mouse and keys the experiment
+/// writes are played into the uinput devices the station reads.
+class InputForwarder {
+ public:
+  InputForwarder(const programs::WorldConfig& config, bool mouse) : keys_(config.keys), codes_(config.keys.keys) {
+    if (mouse) {
+      mouse_.emplace(config.mouse);
+      feeder_.emplace(*mouse_);
+    }
+  }
+  void forward(sim::SimMouse* mouse, sim::SimKeyboard* keys, hal::Nanoseconds now) {
+    if (feeder_ && mouse) {
+      hal::MouseState m;
+      if (mouse->read(m) == hal::Status::kOk) feeder_->set(m.axes, m.buttons);
+      feeder_->tick(now);
+    }
+    if (keys) {
+      hal::KeyState k;
+      if (keys->read(k) == hal::Status::kOk && k.held != held_) {
+        for (std::size_t i = 0; i < codes_.size(); ++i) {
+          const bool down = ((k.held >> i) & 1u) != 0;
+          if (down != (((held_ >> i) & 1u) != 0)) keys_.press(codes_[i], down);
+        }
+        held_ = k.held;
+      }
+    }
+  }
+
+ private:
+  std::optional<sim::UinputMouse> mouse_;
+  std::optional<sim::SpaceMouseFeeder> feeder_;
+  sim::UinputKeyboard keys_;
+  std::array<std::uint16_t, hal::kKeyCount> codes_;
+  std::uint8_t held_ = 0;
+};
+
+nlohmann::json armJson(const sim::ArmServer& server) {
+  const sim::ArmServerCounters& c = server.counters();
+  return {{"torque_cycles", c.torque_cycles}, {"missed_commands", c.missed_commands}, {"reflexes", c.reflexes},
+          {"clipped", c.clipped},           {"states_sent", c.states_sent},         {"mode", int(server.mode())}};
+}
+
+void writeMetrics(const WorldArguments& arguments, const simrun::ExperimentOptions& options,
+                  const programs::WorldConfig& config, const simrun::SimExperiment& experiment,
+                  const sim::ArmServer& follower, const sim::ArmServer* leader, std::uint64_t ticks,
+                  std::uint64_t late, double wall, bool timed_out) {
+  nlohmann::json j;
+  j["experiment"] = simrun::toString(options.experiment);
+  j["interface"] = simrun::toString(options.interface);
+  j["manipulability"] = arguments.manipulability;
+  j["seed"] = options.seed;
+  j["metrics"] = simrun::experimentMetrics(experiment);
+  j["trial"] = {{"path_turns", options.length.path_turns},
+                {"target_seconds", options.length.target_seconds},
+                {"approach_scale", options.length.approach_scale}};
+  j["time_scale"] = config.time.time_scale;
+  j["sim_seconds"] = experiment.time();
+  j["wall_seconds"] = wall;
+  j["ticks"] = ticks;
+  j["late_ticks"] = late;
+  j["follower_arm"] = armJson(follower);
+  if (leader) j["leader_arm"] = armJson(*leader);
+  j["stopped_by_signal"] = programs::stopRequested();
+  j["connect_timed_out"] = timed_out;
+  // Written whole, then renamed: a reader never sees half a file.
+  const std::string path = arguments.out + "/metrics.json";
+  std::ofstream(path + ".tmp") << j.dump(2) << '\n';
+  std::error_code error;
+  std::filesystem::rename(path + ".tmp", path, error);
+}
+
+int runWorld(const WorldArguments& arguments) {
+  programs::WorldConfig config;
+  Model model;
+  try {
+    config = programs::loadWorldConfig(arguments.config);
+    model = loadUrdfModel(config.urdf);
+    if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
+  } catch (const ConfigError& e) {
+    std::cerr << "teleloco world: " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const ModelError& e) {
+    std::cerr << "teleloco world: " << e.what() << '\n';
+    return kExitModelError;
+  }
+  std::error_code error;
+  std::filesystem::create_directories(arguments.out, error);
+  if (error) {
+    std::cerr << "teleloco world: " << arguments.out << ": cannot create the output folder: " << error.message()
+              << '\n';
+    return kExitBadInput;
+  }
+  programs::installStopSignals();
+  simrun::ExperimentOptions options = arguments.experiment;
+  options.length.path_turns = arguments.length.path_turns >= 0.0 ? arguments.length.path_turns : config.path_turns;
+  options.length.target_seconds =
+      arguments.length.target_seconds >= 0.0 ? arguments.length.target_seconds : config.target_seconds;
+  options.length.approach_scale =
+      arguments.length.approach_scale >= 0.0 ? arguments.length.approach_scale : config.approach_scale;
+  const bool arm = options.interface == exec::OperatorInterface::kArm;
+  try {
+    const exec::TeleopSettings settings = simrun::sceneSettings(
+        model, simrun::ExperimentRig::layoutFor(options), options.interface, arguments.manipulability);
+    simrun::ExperimentRig rig(model, options, settings);
+    sim::World& world = rig.world();
+    simrun::SimExperiment& experiment = rig.experiment();
+    if (rig.mouse()) (void)(rig.mouse()->configure() == hal::Status::kOk && rig.mouse()->activate() == hal::Status::kOk);
+    if (rig.keys()) (void)(rig.keys()->configure() == hal::Status::kOk && rig.keys()->activate() == hal::Status::kOk);
+
+    sim::WorldArmPlant follower_plant(world, model, sim::ArmSide::kFollower);
+    sim::ArmServer follower(config.follower_arm, follower_plant);
+    std::optional<sim::WorldArmPlant> leader_plant;
+    std::optional<sim::ArmServer> leader;
+    if (arm) {
+      leader_plant.emplace(world, model, sim::ArmSide::kLeader);
+      leader.emplace(config.leader_arm, *leader_plant);
+    }
+    const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
+    sim::WorldWheels wheels(world);
+    sim::Cia402Drives drives(*bus, wheels, config.drives);
+    if (!arm && !config.uinput) throw std::invalid_argument("the mouse interface needs uinput (uinput: true)");
+    std::optional<InputForwarder> inputs;
+    if (config.uinput) inputs.emplace(config, !arm);
+
+    hal::ScaledClock clock(config.time.time_scale);
+    const int substeps = static_cast<int>(hal::kMillisecond / experiment.stepSize());
+    std::cerr << "teleloco world: " << simrun::toString(options.experiment) << " with the "
+              << simrun::toString(options.interface) << " interface, seed " << options.seed
+              << "; serving the follower arm on TCP " << follower.tcpPort()
+              << (arm ? ", the leader on TCP " + std::to_string(leader->tcpPort()) : std::string())
+              << ", the drives on " << config.can_interface << "\n";
+
+    // Until both arms are in torque control the world stands still (no physics step: the
+    // experiment's time starts with the operator's), serving states and the drives' bring-up.
+    auto controlled = [&] {
+      return follower.mode() == armwire::ArmMode::kTorque && (!arm || leader->mode() == armwire::ArmMode::kTorque);
+    };
+    const auto wall_start = std::chrono::steady_clock::now();
+    hal::Nanoseconds deadline = clock.now();
+    bool running = false;
+    std::uint64_t ticks = 0, late = 0;
+    bool timed_out = false;
+    // After the experiment the world goes on (physics only, the operator's hands off) until it is
+    // told to stop, so the controllers are stopped first and never see their hardware vanish.
+    bool done = false;
+    double wall = 0.0;
+    while (!programs::stopRequested()) {
+      follower.applyCommands();
+      if (leader) leader->applyCommands();
+      if (!running && controlled()) {
+        running = true;
+        std::cerr << "teleloco world: the controllers have the arms: the experiment starts\n";
+      }
+      if (running && !done) {
+        for (int i = 0; i < substeps; ++i) experiment.step();
+        if (inputs) inputs->forward(rig.mouse(), rig.keys(), clock.now());
+        ++ticks;
+      } else if (done) {
+        for (int i = 0; i < substeps; ++i) world.step();
+      } else if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >
+                 config.connect_timeout) {
+        timed_out = true;
+        break;
+      }
+      drives.step(clock.now());
+      follower.sendState(clock.now());
+      if (leader) leader->sendState(clock.now());
+      if (running && !done && experiment.finished()) {
+        done = true;
+        wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, ticks, late, wall,
+                     timed_out);
+        std::cerr << "teleloco world: done after " << experiment.time() << " s of experiment (" << wall
+                  << " s wall, " << late << " late ticks): " << simrun::experimentMetrics(experiment).dump()
+                  << "\n";
+        if (!arguments.linger) break;
+        std::cerr << "teleloco world: holding the arms until SIGINT / SIGTERM\n";
+      }
+      deadline += hal::kMillisecond;
+      if (clock.now() > deadline) ++late;
+      clock.sleepUntil(deadline);
+    }
+    if (!done) {
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, ticks, late, wall,
+                   timed_out);
+    }
+    if (timed_out) {
+      std::cerr << "teleloco world: the controllers did not take the arms within " << config.connect_timeout
+                << " s\n";
+      return kExitDeviceError;
+    }
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::cerr << "teleloco world: " << e.what() << '\n';
+    return kExitDeviceError;
+  }
+}
+}  // namespace
+
+Subcommand addWorldCommand(CLI::App& parent) {
+  CLI::App* app = parent.add_subcommand(
+      "world", "Serve the hardware of a HIL run: the ODE world behind the arm protocol, CAN and uinput");
+  auto arguments = std::make_shared<WorldArguments>();
+  simrun::ExperimentOptions& o = arguments->experiment;
+  const std::map<std::string, simrun::Experiment> experiments = {
+      {"path-tracking", simrun::Experiment::kPathTracking},
+      {"target-selection", simrun::Experiment::kTargetSelection}};
+  const std::map<std::string, exec::OperatorInterface> interfaces = {
+      {"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
+  const std::map<std::string, bool> switches = {{"on", true}, {"off", false}};
+  app->add_option("--config", arguments->config, "the world's YAML file (config/hil/world.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
+      ->transform(CLI::CheckedTransformer(experiments, CLI::ignore_case));
+  app->add_option("--interface", o.interface, "arm | mouse")
+      ->transform(CLI::CheckedTransformer(interfaces, CLI::ignore_case));
+  app->add_option("--manipulability", arguments->manipulability, "on | off: the eq. 15 task (as the robot runs it)")
+      ->transform(CLI::CheckedTransformer(switches, CLI::ignore_case));
+  app->add_option("--seed", o.seed, "the synthetic operator's seed");
+  app->add_option("--time-limit", o.time_limit, "end after this much experiment time [s] (0: the experiment's own)")
+      ->check(CLI::Range(0.0, 3600.0));
+  app->add_option("--out", arguments->out, "output folder (created)")->capture_default_str();
+  app->add_option("--time-scale", arguments->time_scale, "overrides time.time_scale (the same in all three programs)")
+      ->check(CLI::Range(1e-3, 1.0));
+  app->add_flag("--linger", arguments->linger,
+                "after the experiment, keep serving the arms (holding) until SIGINT / SIGTERM");
+  app->add_option("--path-turns", arguments->length.path_turns, "overrides experiment.path_turns, (0, 5]");
+  app->add_option("--target-seconds", arguments->length.target_seconds, "overrides experiment.target_seconds, (0, 60]");
+  app->add_option("--approach-scale", arguments->length.approach_scale, "overrides experiment.approach_scale, (0, 1]");
+  return {app, [arguments] { return runWorld(*arguments); }};
+}
+
+}  // namespace teleloco::cli
