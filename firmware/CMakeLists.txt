@@ -26,11 +26,12 @@ add_library(teleloco_program_config programs/program_config.cpp)
 target_link_libraries(teleloco_program_config PUBLIC teleloco_executive teleloco_hal_linux teleloco_sim_devices
                       teleloco_hqp_config PRIVATE teleloco_yaml_reader teleloco_urdf teleloco_flags)
 
-# The deployed programs: the robot, the operator's station, and the world of a HIL run.
+# The deployed programs: the robot, the operator's station, the world of a HIL run, and the UDP
+# impairment relay between them.
 add_library(teleloco_programs programs/stop_signal.cpp programs/robot_program.cpp programs/station_program.cpp
-            programs/world_program.cpp)
+            programs/world_program.cpp programs/relay_program.cpp)
 target_link_libraries(teleloco_programs PUBLIC teleloco_program_config teleloco_sim_run CLI11::CLI11
-                      PRIVATE teleloco_urdf teleloco_flags)
+                      PRIVATE teleloco_sim_network teleloco_urdf teleloco_flags)
 
 add_executable(teleloco teleloco_main.cpp model_command.cpp hqp_command.cpp hqp_json.cpp
                sim/sim_command.cpp)

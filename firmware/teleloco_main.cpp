@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
                                teleloco::cli::addSimCommand(app),
                                teleloco::cli::addRobotCommand(app),
                                teleloco::cli::addStationCommand(app),
-                               teleloco::cli::addWorldCommand(app)};
+                               teleloco::cli::addWorldCommand(app),
+                               teleloco::cli::addRelayCommand(app)};
 
   CLI11_PARSE(app, argc, argv);
 

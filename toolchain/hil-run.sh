@@ -9,7 +9,8 @@
 #     OUTDIR      receives the world's metrics.json, robot.csv, station.csv, the summaries and
 #                 the three programs' output (world.out, robot.out, station.out)
 #
-# Exits 0 only if the experiment completed and neither controller saw a fault; 1 otherwise.
+# Exits 0 only if the experiment completed and neither controller saw a fault; 1 otherwise; 77
+# if the machine has no vcan0 (nothing was run; in the qemu guest, where HIL_GUEST=1, that is 1).
 #
 # Environment:
 #   TELELOCO        the teleloco to run (default: the one on PATH, else build/default's)
@@ -19,6 +20,13 @@
 #   HIL_SEED        the synthetic operator's seed (default 1)
 #   HIL_WORLD_ARGS  more options for teleloco world (e.g. "--time-limit 30")
 #   HIL_TIMEOUT     wall seconds before the run is abandoned (default 1800)
+#   HIL_FAULT       a fault to inject (toolchain/hil-faults.sh measures them): kill-station,
+#                   kill-robot, kill-world, emcy (the world raises an EMCY on a drive), loss30
+#                   (30 % loss on the link, netem), delay100 (100 ms more each way on the link)
+#   HIL_FAULT_AT    wall seconds after the experiment starts (default 10)
+#   HIL_FAULT_FOR   wall seconds the fault lasts and is watched before everything stops (default 10)
+# With a fault the run ends after HIL_FAULT_FOR; the verdict is then only that the survivors
+# stopped cleanly, and the measurements are left to toolchain/hil/fault_table.py.
 # Create vcan0 once (as root): modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0
 set -euo pipefail
 
@@ -40,9 +48,11 @@ scale=()
 [ -n "${HIL_TIME_SCALE:-}" ] && scale=(--time-scale "$HIL_TIME_SCALE")
 if grep -q 'can_interface: *vcan0' "$config/robot.yaml" && ! ip link show vcan0 > /dev/null 2>&1; then
   echo "hil-run.sh: no vcan0 (as root: modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0)" >&2
-  exit 1
+  [ -n "${HIL_GUEST:-}" ] && exit 1
+  exit 77
 fi
 mkdir -p "$out"
+rm -f "$out/metrics.json" "$out/robot-summary.json" "$out/station-summary.json"
 
 pids=()
 cleanup() {
@@ -71,14 +81,40 @@ pids+=("$robot")
 station=$!
 pids+=("$station")
 
-# The world writes metrics.json when the experiment ends and then holds the arms: stop the
-# controllers first (SIGTERM: outputs safe, files flushed, exit 0), then the world.
-rm -f "$out/metrics.json"
-start=$SECONDS
-while [ ! -f "$out/metrics.json" ] && kill -0 "$world" 2> /dev/null && [ $((SECONDS - start)) -lt "$timeout_s" ]; do
-  sleep 0.5
-done
-[ -f "$out/metrics.json" ] || echo "hil-run.sh: no metrics after $((SECONDS - start)) s" >> "$out/world.out"
+fault=${HIL_FAULT:-}
+if [ -n "$fault" ]; then
+  start=$SECONDS
+  until grep -q 'the experiment starts' "$out/world.out" 2> /dev/null || [ $((SECONDS - start)) -gt 300 ]; do sleep 0.2; done
+  sleep "${HIL_FAULT_AT:-10}"
+  link_ports=(47210 47220)  # config/hil: the robot's and the station's link ports
+  netem() {  # netem on lo for the link's datagrams only (a prio qdisc and a port filter)
+    tc qdisc add dev lo root handle 1: prio
+    tc qdisc add dev lo parent 1:3 handle 30: netem "$@"
+    for port in "${link_ports[@]}"; do
+      tc filter add dev lo parent 1:0 protocol ip u32 match ip protocol 17 0xff match ip dport "$port" 0xffff flowid 1:3
+    done
+  }
+  echo "hil-run.sh: injecting $fault at $(date +%s.%N)" >> "$out/world.out"
+  case $fault in
+    kill-station) kill -KILL "$station" ;;
+    kill-robot) kill -KILL "$robot" ;;
+    kill-world) kill -KILL "$world" ;;
+    emcy) kill -USR1 "$world" ;;
+    loss30) netem loss 30% ;;
+    delay100) netem delay 100ms ;;
+    *) echo "hil-run.sh: unknown fault '$fault'" >&2 ;;
+  esac
+  sleep "${HIL_FAULT_FOR:-10}"
+  case $fault in loss30 | delay100) tc qdisc del dev lo root 2> /dev/null || true ;; esac
+else
+  # The world writes metrics.json when the experiment ends and then holds the arms: stop the
+  # controllers first (SIGTERM: outputs safe, files flushed, exit 0), then the world.
+  start=$SECONDS
+  while [ ! -f "$out/metrics.json" ] && kill -0 "$world" 2> /dev/null && [ $((SECONDS - start)) -lt "$timeout_s" ]; do
+    sleep 0.5
+  done
+  [ -f "$out/metrics.json" ] || echo "hil-run.sh: no metrics after $((SECONDS - start)) s" >> "$out/world.out"
+fi
 kill -TERM "$station" "$robot" 2> /dev/null || true
 robot_status=0 station_status=0 world_status=0
 wait "$robot" || robot_status=$?
@@ -88,10 +124,39 @@ wait "$world" || world_status=$?
 pids=()
 trap - EXIT
 
+if [ -n "$fault" ]; then
+  # A killed process's status is its signal's (137); the others must have stopped cleanly.
+  ok=1
+  for pair in "world:$world_status:kill-world" "robot:$robot_status:kill-robot" "station:$station_status:kill-station"; do
+    IFS=: read -r who status killed <<< "$pair"
+    if [ "$status" -ne 0 ] && [ "$fault" != "$killed" ]; then
+      echo "hil-run.sh: $who exited $status after $fault" >&2
+      ok=0
+    fi
+  done
+  echo "hil-run.sh: $experiment / $interface with $fault: the survivors $([ $ok = 1 ] && echo stopped cleanly || echo did not stop cleanly)"
+  [ $ok = 1 ]
+  exit
+fi
+
+# The same trial in the lockstep simulation, for the comparison (docs/hil.md states the tolerance).
+# shellcheck disable=SC2086
+"$teleloco" sim --experiment "$experiment" --interface "$interface" --seed "${HIL_SEED:-1}" --no-plots \
+  --out "$out/sim" ${HIL_WORLD_ARGS:-} > "$out/sim.out" 2>&1 || echo "hil-run.sh: teleloco sim failed" >> "$out/sim.out"
+
 verdict=$(python3 - "$out" "$world_status" "$robot_status" "$station_status" << 'EOF'
 import json, sys
 out, world, robot, station = sys.argv[1], *map(int, sys.argv[2:5])
 problems = []
+def compare(hil, sim):
+    """HIL against teleloco sim on the same trial and seed: the tolerance of docs/hil.md."""
+    if "e_rms" in hil:
+        if not sim["e_rms"] / 2 <= hil["e_rms"] <= 2 * sim["e_rms"]:
+            problems.append(f"e_rms {hil['e_rms']:.4f} m is not within a factor 2 of the simulation's {sim['e_rms']:.4f} m")
+        if abs(hil["t_task"] - sim["t_task"]) > 0.3 * sim["t_task"]:
+            problems.append(f"T_task {hil['t_task']:.1f} s is not within 30 % of the simulation's {sim['t_task']:.1f} s")
+    elif abs(hil["touches"] - sim["touches"]) > 3:
+        problems.append(f"{hil['touches']} touches against the simulation's {sim['touches']} (more than 3 apart)")
 def load(name):
     try:
         return json.load(open(f"{out}/{name}"))
@@ -105,7 +170,9 @@ if station: problems.append(f"station exited {station}")
 if metrics and not metrics.get("metrics", {}).get("completed"): problems.append("the experiment did not complete")
 if r.get("faults_seen"): problems.append(f"robot faults seen 0x{r['faults_seen']:x}")
 if s.get("faults_seen"): problems.append(f"station faults seen 0x{s['faults_seen']:x}")
-print("; ".join(problems) if problems else "ok: " + json.dumps(metrics.get("metrics", {})))
+sim = load("sim/metrics.json")
+if metrics.get("metrics") and sim.get("metrics"): compare(metrics["metrics"], sim["metrics"])
+print("; ".join(problems) if problems else "ok: " + json.dumps(metrics.get("metrics", {})) + " (simulation: " + json.dumps(sim.get("metrics", {})) + ")")
 EOF
 )
 echo "hil-run.sh: $experiment / $interface: $verdict"

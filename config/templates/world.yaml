@@ -56,4 +56,4 @@ experiment:                             # short variants for CI; the defaults ar
   target_seconds: 60                    # [s] (0, 60] — of the target-selection minute
   approach_scale: 1.0                   # [1] (0, 1] — the base's start distance from the task
 
-connect_timeout_s: 30                   # [s] (0, 3600] — wall-clock wait for both controllers to engage
+connect_timeout_s: 30                   # [s] (0, 3600] — the wait for both controllers to take the arms, on the world's clock (time_scale applies)

@@ -83,7 +83,8 @@ struct WorldConfig {
   double path_turns = 5.0;              ///< (0, 5]
   double target_seconds = 60.0;         ///< (0, 60]
   double approach_scale = 1.0;          ///< (0, 1]: the base's start distance from the task
-  /// Wall-clock time the world waits for both controllers to engage before it gives up [s].
+  /// How long the world waits for both controllers to take the arms, on its own clock (time_scale
+  /// applies: the controllers' bring-ups run on scaled clocks too) [s].
   double connect_timeout = 30.0;
 };
 

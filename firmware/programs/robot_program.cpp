@@ -15,6 +15,7 @@
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
 #include "firmware/programs/stop_signal.h"
+#include "firmware/programs/arm_paced_loop.h"
 #include "firmware/teleop/robot_system.h"
 #include "hal/linux/realtime_clock.h"
 #include "hal/linux/can_transports.h"
@@ -32,7 +33,7 @@ struct RobotArguments {
 void writeSummary(const std::string& path, const exec::RobotSystem& robot, std::uint64_t ticks, std::uint64_t late,
                   const hal::UdpArm& arm, const hal::Cia402Base& base, const hal::UdpRobotLink& link) {
   std::ofstream out(path);
-  out << "{\n  \"ticks\": " << ticks << ",\n  \"late_ticks\": " << late << ",\n  \"faults_seen\": " << robot.faultsSeen()
+  out << "{\n  \"ticks\": " << ticks << ",\n  \"unpaced_ticks\": " << late << ",\n  \"faults_seen\": " << robot.faultsSeen()
       << ",\n  \"faults_at_end\": " << robot.faults() << ",\n  \"link_state_at_end\": " << int(robot.linkState())
       << ",\n  \"dropped_records\": " << robot.droppedRecords()
       << ",\n  \"arm_states_lost\": " << arm.counters().states_lost
@@ -79,12 +80,14 @@ int runRobot(const RobotArguments& arguments) {
     robot.start(clock.now());
     writer.start();
     std::cerr << "teleloco robot: running\n";
-    const std::uint64_t ticks = executive.run(UINT64_MAX);
+    const programs::PacedRun run =
+        programs::runPacedByArm(executive, arm, config.time.time_scale, [&] { return robot.finished(); });
+    const std::uint64_t ticks = run.ticks;
     robot.stop();  // outputs safe first, then the files
     writer.stop();
-    writeSummary(arguments.out + "/robot-summary.json", robot, ticks, executive.lateTicks(), arm, base, link);
+    writeSummary(arguments.out + "/robot-summary.json", robot, ticks, run.unpaced, arm, base, link);
     std::cerr << "teleloco robot: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
-              << " ticks (" << executive.lateTicks() << " late), faults seen 0x" << std::hex << robot.faultsSeen()
+              << " ticks (" << run.unpaced << " without a fresh arm state), faults seen 0x" << std::hex << robot.faultsSeen()
               << std::dec << ", " << writer.written() << " log records\n";
     return kExitOk;
   } catch (const std::exception& e) {

@@ -22,6 +22,7 @@
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
 #include "firmware/programs/stop_signal.h"
+#include "firmware/programs/arm_paced_loop.h"
 #include "firmware/teleop/station_system.h"
 #include "hal/linux/evdev_input.h"
 #include "hal/linux/latest_value.h"
@@ -46,6 +47,7 @@ struct StationSnapshot {
   std::uint32_t station_faults = 0;
   hal::LinkStatus robot{};
   hal::LinkQuality quality{};
+  hal::Nanoseconds status_age = 0;  ///< since the newest status from the robot
 };
 
 const char* stateName(hal::LinkState state) {
@@ -77,6 +79,7 @@ struct StationTicker {
     s.station_faults = station.faults();
     s.robot = station.robotStatus();
     s.quality = link.quality();
+    s.status_age = station.statusAge(s.time);
     published.publish(s);
   }
   bool finished() const { return stop.finished(); }
@@ -88,7 +91,7 @@ void showStatus(hal::LatestValue<StationSnapshot>& published, const std::atomic<
                 bool status_line) {
   std::ofstream csv(log);
   csv << "time,state,epoch,engage_pending,station_faults,robot_state,robot_epoch,robot_faults,robot_control_mode,"
-         "hqp_status,round_trip,success_rate\n";
+         "hqp_status,round_trip,success_rate,status_age\n";
   const bool terminal = status_line && ::isatty(STDERR_FILENO) == 1;
   StationSnapshot s;
   for (int k = 0; !done.load(); ++k) {
@@ -97,7 +100,7 @@ void showStatus(hal::LatestValue<StationSnapshot>& published, const std::atomic<
     csv << hal::toSeconds(s.time) << ',' << int(s.state) << ',' << s.epoch << ',' << int(s.engage_pending) << ','
         << s.station_faults << ',' << int(s.robot.robot_state) << ',' << s.robot.epoch << ',' << s.robot.faults << ','
         << int(s.robot.control_mode) << ',' << int(s.robot.hqp_status) << ',' << s.quality.round_trip << ','
-        << s.quality.success_rate << '\n';
+        << s.quality.success_rate << ',' << hal::toSeconds(s.status_age) << '\n';
     if (terminal && k % 2 == 0) {
       std::fprintf(stderr, "\r\033[K[station] %-22s epoch %u  robot: %s, %s, faults 0x%x  rtt %.1f ms  link %3.0f %%",
                    stateName(s.state), s.epoch, stateName(s.robot.robot_state),
@@ -156,8 +159,15 @@ int runStation(const StationArguments& arguments) {
     std::thread status(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
                        config.status_line);
     StationTicker ticker{executive, station, link, clock, stop, published};
-    std::uint64_t late = 0;
-    const std::uint64_t ticks = exec::runOnDeadlines(clock, hal::kMillisecond, UINT64_MAX, ticker, late);
+    std::uint64_t late = 0, ticks = 0;
+    if (leader) {  // the leader arm paces the loop, as the follower paces the robot's
+      const programs::PacedRun run =
+          programs::runPacedByArm(ticker, *leader, config.time.time_scale, [&] { return ticker.finished(); });
+      ticks = run.ticks;
+      late = run.unpaced;
+    } else {
+      ticks = exec::runOnDeadlines(clock, hal::kMillisecond, UINT64_MAX, ticker, late);
+    }
     station.stop();  // the leader's output safe first, then the files
     done = true;
     status.join();

@@ -7,9 +7,11 @@ namespace teleloco::programs {
 namespace {
 
 std::atomic<int> g_signal{0};
+std::atomic<int> g_fault_requests{0};
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
 
 extern "C" void onStopSignal(int signal) { g_signal.store(signal, std::memory_order_relaxed); }
+extern "C" void onFaultSignal(int) { g_fault_requests.fetch_add(1, std::memory_order_relaxed); }
 
 }  // namespace
 
@@ -20,6 +22,17 @@ void installStopSignals() {
   action.sa_flags = 0;
   (void)sigaction(SIGINT, &action, nullptr);
   (void)sigaction(SIGTERM, &action, nullptr);
+  struct sigaction fault {};
+  fault.sa_handler = onFaultSignal;
+  sigemptyset(&fault.sa_mask);
+  (void)sigaction(SIGUSR1, &fault, nullptr);
+}
+
+bool takeFaultRequest() {
+  int pending = g_fault_requests.load(std::memory_order_relaxed);
+  while (pending > 0 && !g_fault_requests.compare_exchange_weak(pending, pending - 1)) {
+  }
+  return pending > 0;
 }
 
 bool stopRequested() { return g_signal.load(std::memory_order_relaxed) != 0; }

@@ -18,6 +18,10 @@ bool stopRequested();
 /// The signal that arrived (0: none), for the exit message.
 int stopSignal();
 
+/// SIGUSR1: a fault to inject (the world raises an EMCY on its first drive). Installed by
+/// installStopSignals(); takeFaultRequest() returns true once per signal.
+bool takeFaultRequest();
+
 /// The robot's end of the run: a signal, or the configured duration on the program's clock.
 class StopCondition final : public exec::TruthSource {
  public:

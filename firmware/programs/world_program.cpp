@@ -76,6 +76,47 @@ class InputForwarder {
   std::uint8_t held_ = 0;
 };
 
+/// What the world saw of the controllers, on its own clock [s] (-1: not seen): the raw material
+/// of the fault table (README) — e.g. a killed robot: its last command, then the arm's reflex and
+/// the drives' heartbeat timeout.
+class WorldEvents {
+ public:
+  void observe(double t, const sim::ArmServer& follower, const sim::ArmServer* leader, const sim::Cia402Drives& drives) {
+    if (follower.counters().fresh_commands != follower_fresh_) {
+      follower_fresh_ = follower.counters().fresh_commands;
+      last_follower_command_ = t;
+    }
+    if (leader && leader->counters().fresh_commands != leader_fresh_) {
+      leader_fresh_ = leader->counters().fresh_commands;
+      last_leader_command_ = t;
+    }
+    if (follower_reflex_ < 0 && follower.counters().reflexes > 0) follower_reflex_ = t;
+    if (leader && leader_reflex_ < 0 && leader->counters().reflexes > 0) leader_reflex_ = t;
+    std::uint64_t timeouts = 0, quick_stops = 0;
+    bool turning = false;
+    for (int w = 0; w < sim::Cia402Drives::kWheels; ++w) {
+      timeouts += drives.counters(w).heartbeat_timeouts;
+      quick_stops += drives.counters(w).quick_stops;
+      turning = turning || std::abs(drives.commandedSpeed(w)) > 1e-3;
+    }
+    if (heartbeat_timeout_ < 0 && timeouts > 0) heartbeat_timeout_ = t;
+    if (quick_stop_ < 0 && quick_stops > 0) quick_stop_ = t;
+    if (emcy_ >= 0 && wheels_stopped_ < 0 && !turning) wheels_stopped_ = t;
+  }
+  void emcyRaised(double t) { emcy_ = t; }
+  nlohmann::json json() const {
+    return {{"last_follower_command", last_follower_command_}, {"last_leader_command", last_leader_command_},
+            {"follower_reflex", follower_reflex_},             {"leader_reflex", leader_reflex_},
+            {"drive_heartbeat_timeout", heartbeat_timeout_},    {"drive_quick_stop", quick_stop_},
+            {"emcy_raised", emcy_},                             {"wheels_stopped_after_emcy", wheels_stopped_}};
+  }
+
+ private:
+  std::uint64_t follower_fresh_ = 0, leader_fresh_ = 0;
+  double last_follower_command_ = -1, last_leader_command_ = -1, follower_reflex_ = -1, leader_reflex_ = -1;
+  double heartbeat_timeout_ = -1, quick_stop_ = -1, emcy_ = -1, wheels_stopped_ = -1;
+};
+
 nlohmann::json armJson(const sim::ArmServer& server) {
   const sim::ArmServerCounters& c = server.counters();
   return {{"torque_cycles", c.torque_cycles}, {"missed_commands", c.missed_commands}, {"reflexes", c.reflexes},
@@ -84,8 +125,8 @@ nlohmann::json armJson(const sim::ArmServer& server) {
 
 void writeMetrics(const WorldArguments& arguments, const simrun::ExperimentOptions& options,
                   const programs::WorldConfig& config, const simrun::SimExperiment& experiment,
-                  const sim::ArmServer& follower, const sim::ArmServer* leader, std::uint64_t ticks,
-                  std::uint64_t late, double wall, bool timed_out) {
+                  const sim::ArmServer& follower, const sim::ArmServer* leader, const WorldEvents& events,
+                  std::uint64_t ticks, std::uint64_t late, double wall, bool timed_out) {
   nlohmann::json j;
   j["experiment"] = simrun::toString(options.experiment);
   j["interface"] = simrun::toString(options.interface);
@@ -104,6 +145,7 @@ void writeMetrics(const WorldArguments& arguments, const simrun::ExperimentOptio
   if (leader) j["leader_arm"] = armJson(*leader);
   j["stopped_by_signal"] = programs::stopRequested();
   j["connect_timed_out"] = timed_out;
+  j["events"] = events.json();
   // Written whole, then renamed: a reader never sees half a file.
   const std::string path = arguments.out + "/metrics.json";
   std::ofstream(path + ".tmp") << j.dump(2) << '\n';
@@ -186,6 +228,7 @@ int runWorld(const WorldArguments& arguments) {
     // told to stop, so the controllers are stopped first and never see their hardware vanish.
     bool done = false;
     double wall = 0.0;
+    WorldEvents events;
     while (!programs::stopRequested()) {
       follower.applyCommands();
       if (leader) leader->applyCommands();
@@ -199,18 +242,23 @@ int runWorld(const WorldArguments& arguments) {
         ++ticks;
       } else if (done) {
         for (int i = 0; i < substeps; ++i) world.step();
-      } else if (std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() >
-                 config.connect_timeout) {
+      } else if (hal::toSeconds(clock.now()) > config.connect_timeout) {  // its time: the bring-ups scale too
         timed_out = true;
         break;
       }
+      if (programs::takeFaultRequest()) {
+        drives.raiseFault(0, 0x2310);  // an over-current on the front-left drive
+        events.emcyRaised(hal::toSeconds(clock.now()));
+        std::cerr << "teleloco world: EMCY 0x2310 raised on the first drive\n";
+      }
       drives.step(clock.now());
+      events.observe(hal::toSeconds(clock.now()), follower, leader ? &*leader : nullptr, drives);
       follower.sendState(clock.now());
       if (leader) leader->sendState(clock.now());
       if (running && !done && experiment.finished()) {
         done = true;
         wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-        writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, ticks, late, wall,
+        writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
                      timed_out);
         std::cerr << "teleloco world: done after " << experiment.time() << " s of experiment (" << wall
                   << " s wall, " << late << " late ticks): " << simrun::experimentMetrics(experiment).dump()
@@ -222,9 +270,9 @@ int runWorld(const WorldArguments& arguments) {
       if (clock.now() > deadline) ++late;
       clock.sleepUntil(deadline);
     }
-    if (!done) {
-      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-      writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, ticks, late, wall,
+    {  // at exit too: the events after the experiment (a fault injected late) are in it
+      if (!done) wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
                    timed_out);
     }
     if (timed_out) {

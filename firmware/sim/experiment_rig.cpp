@@ -54,9 +54,10 @@ exec::TeleopSettings sceneSettings(const Model& model, const sim::SceneLayout& l
 sim::SceneLayout ExperimentRig::layoutFor(const ExperimentOptions& options) {
   const bool path = options.experiment == Experiment::kPathTracking;
   sim::SceneLayout layout = path ? sim::pathTrackingLayout() : sim::targetSelectionLayout();
-  // A shorter approach: the base starts on the line to its goal, closer by the scale.
+  // A shorter approach: the base starts on the line to its goal, closer by the scale, and turned
+  // by the scale's share of its heading error (at a small scale it starts parked at the table).
   const Vec3 goal = layout.table.base_goal;
-  layout.base_start.head<2>() = goal.head<2>() + options.length.approach_scale * (layout.base_start - goal).head<2>();
+  layout.base_start = goal + options.length.approach_scale * (layout.base_start - goal);
   return layout;
 }
 

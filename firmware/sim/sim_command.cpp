@@ -81,6 +81,10 @@ Subcommand addSimCommand(CLI::App& parent) {
   app->add_option("--approach-scale", o.length.approach_scale,
                   "the base starts this fraction of its way from the table, (0, 1]")
       ->check(CLI::Range(0.01, 1.0));
+  const std::map<std::string, ControlMode> modes = {{"locomotion", ControlMode::kLocomotion},
+                                                    {"manipulation", ControlMode::kManipulation}};
+  app->add_option("--initial-mode", o.initial_mode, "locomotion | manipulation: the station's mode at start-up")
+      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
   app->add_flag("--realtime", o.realtime, "pace the run to the wall clock (1 simulated s per s)");
   app->add_flag("!--no-plots", arguments->plots, "skip the gnuplot figures");
   return {app, [arguments] { return runSim(*arguments); }};

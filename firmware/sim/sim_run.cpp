@@ -18,6 +18,7 @@ constexpr int kExitModelError = 2;
 exec::TeleopSettings teleopSettings(const SimOptions& options, const Model& model,
                                     const sim::SceneLayout& layout) {
   exec::TeleopSettings t = sceneSettings(model, layout, options.interface, options.manipulability);
+  t.station.initial_mode = options.initial_mode;
   try {
     t.robot.stack = loadStackSettings(options.stack_config, model);
   } catch (const ConfigError& e) {

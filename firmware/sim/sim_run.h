@@ -38,6 +38,8 @@ struct SimOptions {
   int link_latency = 1;                  ///< station ↔ robot link latency each way [ticks]
   bool realtime = false;                 ///< pace the run to the wall clock (1 s per s)
   TrialLength length{};                  ///< the paper's trials, or shorter variants
+  /// The station's control mode at start-up (as a station's control.initial_mode).
+  ControlMode initial_mode = ControlMode::kLocomotion;
 };
 
 class StartupError : public std::runtime_error {

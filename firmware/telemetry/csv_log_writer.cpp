@@ -41,6 +41,8 @@ void visitColumns(const TelemetryRecord& r, Visitor&& v) {
   v("base_drive_error", -1, r.base_drive_error);
   v("link_round_trip", -1, r.link_round_trip);
   v("link_success_rate", -1, r.link_success_rate);
+  v("link_age", -1, r.link_age);
+  v("follower_state_age", -1, r.follower_state_age);
   group("truth_tip", r.truth_tip);
   group("truth_base", r.truth_base);
 }

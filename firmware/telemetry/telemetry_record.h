@@ -40,6 +40,8 @@ struct TelemetryRecord {
   std::uint16_t base_drive_error = 0;  ///< the error code a wheel drive reported (EMCY), 0: none
   double link_round_trip = 0.0;        ///< station↔robot link, smoothed round trip [s]
   double link_success_rate = 0.0;      ///< fresh commands of the last 100 ticks [1]
+  double link_age = 0.0;               ///< since the newest fresh command [s]
+  double follower_state_age = 0.0;     ///< since the follower's newest state arrived [s]
   /// Simulation only: the world's ground truth (NaN on hardware).
   std::array<double, 3> truth_tip{};   ///< follower tip position, world frame [m]
   std::array<double, 3> truth_base{};  ///< base x, y [m], yaw [rad], world frame

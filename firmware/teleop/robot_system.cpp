@@ -226,6 +226,8 @@ void RobotSystem::recordTelemetry(hal::Nanoseconds now) {
   const hal::LinkQuality quality = devices_.link.quality();
   r.link_round_trip = quality.round_trip;
   r.link_success_rate = double(quality.success_rate);
+  r.link_age = hal::toSeconds(supervisor_.age(now));
+  r.follower_state_age = hal::toSeconds(now - follower_state_.stamp);
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   r.truth_tip.fill(kNaN);
   r.truth_base.fill(kNaN);

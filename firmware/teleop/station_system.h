@@ -79,6 +79,8 @@ class StationSystem {
   std::uint32_t epoch() const { return epoch_; }
   bool engagePending() const { return engage_pending_; }
   const hal::LinkStatus& robotStatus() const { return status_; }
+  /// Since the newest status from the robot arrived [ns].
+  hal::Nanoseconds statusAge(hal::Nanoseconds now) const { return supervisor_.age(now); }
   const hal::LinkCommand& lastCommand() const { return command_; }
   ControlMode controlMode() const;
   const hal::ArmCommand& leaderCommand() const { return leader_command_; }

@@ -3,7 +3,7 @@
 find_package(nlohmann_json 3 REQUIRED)
 teleloco_add_test(test_firmware
   SOURCES test_number_list.cpp test_json_writer.cpp test_model_command.cpp test_hqp_command.cpp
-          test_sim_command.cpp
+          test_sim_command.cpp test_relay_command.cpp
           run_program.cpp json_reader.cpp
   LIBS teleloco_cli_text nlohmann_json::nlohmann_json)
 target_compile_definitions(test_firmware PRIVATE TELELOCO_EXECUTABLE="$<TARGET_FILE:teleloco>")

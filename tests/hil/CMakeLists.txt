@@ -12,3 +12,39 @@ teleloco_add_test(test_uinput_devices_hil SOURCES test_uinput_devices_hil.cpp
                   LIBS teleloco_sim_devices PkgConfig::LIBEVDEV PROPERTIES LABELS hil)
 teleloco_add_test(test_evdev_input_hil SOURCES test_evdev_input_hil.cpp
                   LIBS teleloco_hal_linux teleloco_sim_devices PROPERTIES LABELS hil)
+
+# The three programs end to end (toolchain/hil-run.sh): world, robot and station over the arm
+# protocol, CiA 402 on vcan0, uinput and the UDP link, on short variants of both experiments, at
+# a twentieth of real time (the emulated guest cannot keep 1 kHz in three processes: at a tenth
+# the arms lost up to half their commands and the wrists shook; docs/hil.md), each compared with
+# teleloco sim on the same trial.
+set(hil_run_variants
+  "target-selection\;mouse\;--target-seconds 5"
+  "target-selection\;arm\;--target-seconds 5"
+  "path-tracking\;arm\;--approach-scale 0.05 --path-turns 0.25"
+  "path-tracking\;mouse\;--approach-scale 0.05 --path-turns 0.25")
+foreach(variant IN LISTS hil_run_variants)
+  list(GET variant 0 experiment)
+  list(GET variant 1 interface)
+  list(GET variant 2 world_args)
+  set(name "HilRun.${experiment}.${interface}")
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco> HIL_TIME_SCALE=0.05
+                   "HIL_WORLD_ARGS=${world_args}" HIL_TIMEOUT=500
+                   bash ${PROJECT_SOURCE_DIR}/toolchain/hil-run.sh ${experiment} ${interface}
+                   ${CMAKE_BINARY_DIR}/hil-run/${experiment}-${interface})
+  set_tests_properties(${name} PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+endforeach()
+
+# The robot and the station as two programs in two network namespaces joined by a veth pair, the
+# link through `teleloco relay` (loss, delay, jitter), on the arm interface's manipulation path:
+# CAN over UDP, no uinput, a station without keys, at time scale 1 (docs/hil.md). This host can
+# run it (as root), so it is not labelled hil: the host presets run it; it skips (77) where it
+# cannot. Not in a sanitizer build: three 1 kHz loops at -O1 under ASan are not the deployed
+# programs' timing.
+if(NOT TELELOCO_SANITIZE)
+  add_test(NAME HostNetnsRun.path-tracking.arm
+           COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco>
+                   bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-run)
+  set_tests_properties(HostNetnsRun.path-tracking.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()

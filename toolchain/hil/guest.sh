@@ -16,7 +16,8 @@
 # package (resolved through apt-cache on every run, never hard-coded) or this script changes.
 # Nothing is installed into the host's /boot or /lib/modules.
 #
-# Environment: HIL_TIMEOUT (seconds, default 900), HIL_MEMORY (default 1024M),
+# Environment: HIL_TIMEOUT (seconds, default 900), HIL_MEMORY (default 1024M), HIL_CPUS (virtual
+# CPUs, default the host's count),
 # HIL_KERNEL (the meta package, default linux-image-amd64; linux-image-rt-amd64 for PREEMPT_RT),
 # HIL_VERBOSE=1 (show the kernel's boot messages).
 set -euo pipefail
@@ -194,7 +195,9 @@ trap 'rm -f "$script"' EXIT
 
 quiet=quiet
 [ "${HIL_VERBOSE:-0}" = 1 ] && quiet=
-accel=tcg
+# Without KVM, TCG with one host thread per virtual CPU: the end-to-end runs are three processes.
+cpus=${HIL_CPUS:-$(nproc)}
+accel=tcg,thread=multi
 [ -w /dev/kvm ] && accel=kvm
 firmware=()  # qboot: smaller and quieter than SeaBIOS, which clears the terminal
 [ -f /usr/share/qemu/qboot.rom ] && firmware=(-bios qboot.rom)
@@ -202,7 +205,7 @@ firmware=()  # qboot: smaller and quieter than SeaBIOS, which clears the termina
 rc=0
 started=$SECONDS
 timeout --kill-after=10 "$timeout_s" qemu-system-x86_64 \
-  -accel "$accel" -nographic -nic none -m "$memory" -smp 1 -no-reboot "${firmware[@]}" \
+  -accel "$accel" -nographic -nic none -m "$memory" -smp "$cpus" -no-reboot "${firmware[@]}" \
   -kernel "$cache/vmlinux" -initrd "$cache/initramfs.gz" \
   -append "console=ttyS0 ${quiet} panic=-1 hil_repo=${repo} hil_cmd=${script}" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \

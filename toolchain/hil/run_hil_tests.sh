@@ -11,5 +11,7 @@ if [ ! -f build/default/CTestTestfile.cmake ]; then
   exit 1
 fi
 # '^hil$': ctest's -L is a regular expression, and only this label is meant; no test is an error.
+# The end-to-end runs (HilRun.*) take minutes each at a tenth of real time: a longer guest limit.
+export HIL_TIMEOUT=${HIL_TIMEOUT:-2400}
 exec bash toolchain/hil/guest.sh \
   ctest --test-dir build/default -L '^hil$' --no-tests=error --output-on-failure --timeout 300 "$@"

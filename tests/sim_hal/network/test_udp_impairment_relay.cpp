@@ -22,6 +22,7 @@
 #include <string>
 #include <system_error>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "sim_hal/network/udp_impairment_relay.h"
@@ -35,12 +36,20 @@ using SteadyClock = std::chrono::steady_clock;  // CLOCK_MONOTONIC, as the relay
 constexpr auto kPatience = std::chrono::seconds(3);  // bound of every wait; normally ~1 ms
 constexpr std::uint32_t kBatch = 16;                 // datagrams sent before waiting for the relay
 
-sockaddr_in loopback(std::uint16_t port) {
+sockaddr_in ipv4(const std::string& address, std::uint16_t port) {
   sockaddr_in out{};
   out.sin_family = AF_INET;
   out.sin_port = htons(port);
-  out.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::inet_pton(AF_INET, address.c_str(), &out.sin_addr) != 1) {
+    throw std::invalid_argument("test: not an IPv4 address: " + address);
+  }
   return out;
+}
+
+std::string show(const sockaddr_in& a) {
+  char text[INET_ADDRSTRLEN] = {};
+  ::inet_ntop(AF_INET, &a.sin_addr, text, sizeof text);
+  return std::string(text) + ":" + std::to_string(ntohs(a.sin_port));
 }
 
 /// Datagram `seq`: the sequence number little-endian in the first 4 bytes, then a pattern.
@@ -81,14 +90,16 @@ bool waitUntil(Predicate done) {
   return true;
 }
 
-/// A test's UDP endpoint on 127.0.0.1 (ephemeral port, non-blocking).
+/// A test's UDP endpoint on a loopback address, 127.0.0.1 unless told (ephemeral port,
+/// non-blocking).
 class Endpoint {
  public:
-  Endpoint() : fd_(::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0)) {
+  explicit Endpoint(const std::string& address = "127.0.0.1")
+      : fd_(::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0)) {
     if (fd_ < 0) throw std::runtime_error("test endpoint: socket() failed");
     const int buffer = 4 << 20;
     (void)::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
-    sockaddr_in local = loopback(0);
+    sockaddr_in local = ipv4(address, 0);
     socklen_t size = sizeof local;
     if (::bind(fd_, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0 ||
         ::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &size) != 0) {
@@ -103,11 +114,27 @@ class Endpoint {
 
   std::uint16_t port() const { return port_; }
 
-  void send(std::uint16_t port, const Bytes& bytes) const {
-    const sockaddr_in to = loopback(port);
+  void send(std::uint16_t port, const Bytes& bytes) const { sendTo("127.0.0.1", port, bytes); }
+
+  void sendTo(const std::string& address, std::uint16_t port, const Bytes& bytes) const {
+    const sockaddr_in to = ipv4(address, port);
     const ssize_t sent = ::sendto(fd_, bytes.data(), bytes.size(), 0,
                                   reinterpret_cast<const sockaddr*>(&to), sizeof to);
-    EXPECT_EQ(sent, static_cast<ssize_t>(bytes.size())) << "sendto() to port " << port;
+    EXPECT_EQ(sent, static_cast<ssize_t>(bytes.size())) << "sendto() to " << show(to);
+  }
+
+  /// Waits (at most kPatience) for one datagram; its bytes and where it came from.
+  std::optional<std::pair<Bytes, std::string>> receiveFrom() const {
+    pollfd p{fd_, POLLIN, 0};
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(kPatience).count();
+    if (::poll(&p, 1, static_cast<int>(ms)) != 1) return std::nullopt;
+    std::array<std::uint8_t, 2048> buffer{};
+    sockaddr_in from{};
+    socklen_t size = sizeof from;
+    const ssize_t n =
+        ::recvfrom(fd_, buffer.data(), buffer.size(), 0, reinterpret_cast<sockaddr*>(&from), &size);
+    if (n < 0) return std::nullopt;
+    return std::pair{Bytes(buffer.begin(), buffer.begin() + n), show(from)};
   }
 
   /// Appends every datagram waiting now.
@@ -454,19 +481,40 @@ TEST(UdpImpairmentRelay, InvalidSettingsThrowNamingTheFieldAndTheValue) {
   EXPECT_THROW(relay.dropNext(Direction::kAToB, -1), std::invalid_argument);
 }
 
-TEST(UdpImpairmentRelay, AddressesOutsideLoopbackAreRefused) {
-  for (const char* address :
-       {"10.0.0.1", "0.0.0.0", "192.168.1.10", "128.0.0.1", "255.255.255.255", "::1"}) {
-    RelaySettings settings;
-    settings.address = address;
-    try {
-      const UdpImpairmentRelay relay(settings);
-      ADD_FAILURE() << "bound " << address;
-    } catch (const std::invalid_argument& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find("RelaySettings.address"), std::string::npos) << what;
-      EXPECT_NE(what.find(address), std::string::npos) << what;
+TEST(UdpImpairmentRelay, AddressesOutsideLoopbackAndTenSlashEightAreRefused) {
+  using Field = std::string RelaySettings::*;
+  const std::pair<const char*, Field> fields[] = {{"address", &RelaySettings::address},
+                                                  {"address_b", &RelaySettings::address_b},
+                                                  {"target_address_b", &RelaySettings::target_address_b}};
+  for (const auto& [name, field] : fields) {
+    for (const char* address : {"0.0.0.0", "192.168.1.10", "172.16.0.1", "128.0.0.1", "126.255.255.255",
+                                "9.255.255.255", "11.0.0.1", "255.255.255.255", "::1", "localhost", ""}) {
+      if (*address == '\0' && name != std::string("address")) continue;  // empty: the default
+      RelaySettings settings;
+      settings.*field = address;
+      try {
+        const UdpImpairmentRelay relay(settings);
+        ADD_FAILURE() << "accepted " << name << " = " << address;
+      } catch (const std::invalid_argument& e) {
+        const std::string what = e.what();
+        EXPECT_EQ(what.find(std::string("RelaySettings.") + name + ":"), 0U) << what;
+        EXPECT_NE(what.find(std::string("\"") + address + "\""), std::string::npos) << what;
+      }
     }
+  }
+  // 10.0.0.0/8 passes the rule: a target there needs no interface, a bind does (and fails as a
+  // bind, not as a setting, where no interface has the address).
+  RelaySettings ten_target;
+  ten_target.target_address_b = "10.255.0.1";
+  EXPECT_NO_THROW(UdpImpairmentRelay{ten_target});
+  RelaySettings ten_bind;
+  ten_bind.address_b = "10.255.255.254";
+  try {
+    const UdpImpairmentRelay relay(ten_bind);
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(dynamic_cast<const std::invalid_argument*>(&e), nullptr) << e.what();
+    EXPECT_NE(std::string(e.what()).find("socket B"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("10.255.255.254"), std::string::npos) << e.what();
   }
   RelaySettings other_loopback;
   other_loopback.address = "127.0.0.2";  // the whole of 127.0.0.0/8 is on lo
@@ -474,6 +522,54 @@ TEST(UdpImpairmentRelay, AddressesOutsideLoopbackAreRefused) {
   EXPECT_NE(relay.portA(), 0);
   EXPECT_NE(relay.portB(), 0);
   EXPECT_NE(relay.portA(), relay.portB());
+}
+
+TEST(UdpImpairmentRelay, SocketBBindsAddressBAndSendsToTargetAddressB) {
+  // A on 127.0.0.1 with its peer; B on 127.0.0.2, its peer on 127.0.0.3 (as a veth address and
+  // the peer across it, on loopback).
+  const Endpoint a("127.0.0.1");
+  const Endpoint b("127.0.0.3");
+  RelaySettings settings;
+  settings.address_b = "127.0.0.2";
+  settings.target_address_b = "127.0.0.3";
+  settings.target_a = a.port();
+  settings.target_b = b.port();
+  UdpImpairmentRelay relay(settings);
+  relay.start();
+  const std::string relay_a = "127.0.0.1:" + std::to_string(relay.portA());
+  const std::string relay_b = "127.0.0.2:" + std::to_string(relay.portB());
+  for (std::uint32_t seq = 0; seq < 5; ++seq) {
+    a.send(relay.portA(), datagram(seq, 24));
+    const auto at_b = b.receiveFrom();
+    ASSERT_TRUE(at_b.has_value()) << "A→B datagram " << seq;
+    EXPECT_EQ(at_b->first, datagram(seq, 24));
+    EXPECT_EQ(at_b->second, relay_b) << "out of socket B, bound to address_b";
+    b.sendTo("127.0.0.2", relay.portB(), datagram(100 + seq, 24));
+    const auto at_a = a.receiveFrom();
+    ASSERT_TRUE(at_a.has_value()) << "B→A datagram " << seq;
+    EXPECT_EQ(at_a->first, datagram(100 + seq, 24));
+    EXPECT_EQ(at_a->second, relay_a) << "out of socket A, to address:target_a";
+  }
+  // The counters are published after the send: wait for the last one.
+  EXPECT_TRUE(waitUntil([&] {
+    return relay.counters(Direction::kAToB).forwarded == 5U && relay.counters(Direction::kBToA).forwarded == 5U;
+  }));
+}
+
+TEST(UdpImpairmentRelay, TargetAddressBDefaultsToAddressB) {
+  const Endpoint a;
+  const Endpoint b("127.0.0.2");  // B's peer on B's own address
+  RelaySettings settings;
+  settings.address_b = "127.0.0.2";
+  settings.target_a = a.port();
+  settings.target_b = b.port();
+  UdpImpairmentRelay relay(settings);
+  relay.start();
+  a.send(relay.portA(), datagram(7, 16));
+  const auto at_b = b.receiveFrom();
+  ASSERT_TRUE(at_b.has_value());
+  EXPECT_EQ(at_b->first, datagram(7, 16));
+  EXPECT_EQ(at_b->second, "127.0.0.2:" + std::to_string(relay.portB()));
 }
 
 TEST(UdpImpairmentRelay, BindFailureNamesTheAddressThePortAndTheReason) {

@@ -1,0 +1,37 @@
+#pragma once
+/// @file arm_paced_loop.h
+/// The deployed loop of a side that drives a torque-controlled arm: paced by the arm's stream, as
+/// the vendor's library runs its control loop. Each tick starts when the arm's next state is in,
+/// so the answer leaves at once and reaches the arm within its cycle, whatever the phase between
+/// the two computers' clocks; if no state comes within 1.5 periods the tick runs anyway (the
+/// supervisor then judges the state stale). A loop on its own deadlines would answer at a fixed
+/// but arbitrary phase instead, and near the arm's cycle boundary lose commands to jitter — which
+/// the hardware-in-the-loop runs showed (docs/hil.md).
+
+#include <cmath>
+#include <cstdint>
+
+#include "hal/linux/udp_arm.h"
+
+namespace teleloco::programs {
+
+struct PacedRun {
+  std::uint64_t ticks = 0;
+  std::uint64_t unpaced = 0;  ///< ticks that ran without a fresh state after 1.5 periods
+};
+
+/// Runs executive.tick() until finished() is true. time_scale: the programs' common scale (the
+/// wait is a real-time poll of 1.5 periods of program time).
+template <class Executive, class Finished>
+PacedRun runPacedByArm(Executive& executive, const hal::UdpArm& arm, double time_scale, Finished finished) {
+  const auto wait = static_cast<hal::Nanoseconds>(std::llround(1.5e6 / time_scale));
+  PacedRun run;
+  while (!finished()) {
+    executive.tick();
+    ++run.ticks;
+    if (!arm.waitForState(wait)) ++run.unpaced;
+  }
+  return run;
+}
+
+}  // namespace teleloco::programs

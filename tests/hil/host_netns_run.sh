@@ -1,0 +1,278 @@
+#!/usr/bin/env bash
+# The robot and the operator's station as two programs on two "machines" on this host: two network
+# namespaces joined by a veth pair, the station↔robot link impaired by `teleloco relay` (this
+# kernel has no netem), on the arm interface's manipulation path. No CAN, no uinput: the base's CAN
+# goes over UDP on the robot side's loopback, the world creates no virtual devices and the station
+# has no keys (it starts in manipulation). toolchain/hil-run.sh runs the three programs, each
+# through a wrapper that puts it in its namespace with `ip netns exec`.
+#
+#   tests/hil/host_netns_run.sh OUTDIR
+#     OUTDIR  receives everything hil-run.sh leaves (metrics.json, robot.csv, station.csv, the
+#             summaries, world.out, robot.out, station.out), the generated configs (config/),
+#             the relay's counters (relay.json) and output (relay.out), and the verdict with the
+#             metrics and the relay's counters (summary.txt)
+#
+#   robot namespace (10.201.N.1/24)                     station namespace (10.201.N.2/24)
+#     world: follower arm 127.0.0.1:47100 ◄── robot      station ──► leader arm 10.201.N.1:47101
+#            leader arm 10.201.N.1:47101 ◄─────────────────────────┘
+#            drives: CAN over UDP 127.0.0.1:47301 ◄─► robot 127.0.0.1:47300
+#     robot link 10.201.N.1:47210 ◄─► relay B 10.201.N.2:47230 ─ relay ─ A 127.0.0.1:47231 ◄─► station 127.0.0.1:47220
+#
+# Exits 0 only if the experiment completed with the tip on the path (rms error below
+# HOST_NETNS_MAX_E_RMS), neither controller saw a fault (hil-run.sh's verdict) and the relay
+# forwarded both ways losing nothing of its own; 1 otherwise; 77 (ctest's SKIP_RETURN_CODE) if
+# not root or network namespaces / veth are unavailable (nothing was run).
+#
+# Environment:
+#   TELELOCO            the teleloco to run (default: build/default's)
+#   HOST_NETNS_WORLD_ARGS  the experiment's short variant (default "--approach-scale 0.01 --path-turns 0.5
+#                          --time-limit 60": the base starts parked at the table, half a turn)
+#   HOST_NETNS_RELAY_ARGS  the link's impairment, relay options (default: 2 % loss and 5 ms ± 2 ms each way)
+#   HOST_NETNS_PRIORITY how the four programs run (default "chrt -f 20": SCHED_FIFO, as a real
+#                       robot's controller would; "" for the default scheduler)
+#   HOST_NETNS_MAX_E_RMS  the largest rms path error of a pass [m] (default 0.05)
+#   HOST_NETNS_TIMEOUT  wall seconds before the run is abandoned (default 300)
+#   HIL_SEED            the synthetic operator's seed (default 1)
+set -euo pipefail
+
+if [ $# -ne 1 ]; then
+  sed -n '2,/^set -euo/{/^#/s/^# \{0,1\}//p}' "${BASH_SOURCE[0]}" >&2
+  exit 2
+fi
+out=$1
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd -P)
+teleloco=${TELELOCO:-$repo/build/default/firmware/teleloco}
+[ -x "$teleloco" ] || { echo "host_netns_run.sh: no teleloco at '$teleloco' (build it, or set TELELOCO)" >&2; exit 1; }
+teleloco=$(cd "$(dirname "$teleloco")" && pwd -P)/$(basename "$teleloco")
+timeout_s=${HOST_NETNS_TIMEOUT:-300}
+world_args=${HOST_NETNS_WORLD_ARGS:---approach-scale 0.01 --path-turns 0.5 --time-limit 60}
+priority=${HOST_NETNS_PRIORITY-chrt -f 20}
+max_e_rms=${HOST_NETNS_MAX_E_RMS:-0.05}
+relay_args=${HOST_NETNS_RELAY_ARGS:---ab-loss 2 --ba-loss 2 --ab-delay 5 --ba-delay 5 --ab-jitter 2 --ba-jitter 2}
+
+skip() { echo "host_netns_run.sh: SKIP: $*" >&2; exit 77; }
+[ "$(id -u)" -eq 0 ] || skip "needs root (network namespaces and veth)"
+command -v ip > /dev/null || skip "no ip (iproute2)"
+command -v python3 > /dev/null || { echo "host_netns_run.sh: needs python3" >&2; exit 1; }
+
+# Unique names: this shell's pid (namespaces ≤ 255 characters, interfaces ≤ 15).
+ns_robot=tl-robot-$$
+ns_station=tl-station-$$
+veth_robot=tlr$$
+veth_station=tls$$
+subnet=10.201.$(($$ % 250 + 1))
+robot_ip=$subnet.1
+station_ip=$subnet.2
+
+# Namespaces a run killed with SIGKILL left behind (its pid gone): ours by name, removed.
+for ns in $(ip netns list 2> /dev/null | awk '{print $1}' | grep -E '^tl-(robot|station)-[0-9]+$' || true); do
+  kill -0 "${ns##*-}" 2> /dev/null && continue
+  for pid in $(ip netns pids "$ns" 2> /dev/null || true); do kill -KILL "$pid" 2> /dev/null || true; done
+  ip netns del "$ns" 2> /dev/null || true
+done
+
+relay=
+cleanup() {
+  if [ -n "$relay" ]; then kill -TERM "$relay" 2> /dev/null || true; fi
+  # Whatever still runs in our namespaces (only what this run started), then the namespaces; the
+  # veth pair goes with them.
+  for ns in "$ns_robot" "$ns_station"; do
+    for pid in $(ip netns pids "$ns" 2> /dev/null || true); do kill -TERM "$pid" 2> /dev/null || true; done
+  done
+  sleep 0.5
+  for ns in "$ns_robot" "$ns_station"; do
+    for pid in $(ip netns pids "$ns" 2> /dev/null || true); do kill -KILL "$pid" 2> /dev/null || true; done
+    ip netns del "$ns" 2> /dev/null || true
+  done
+}
+trap cleanup EXIT
+trap 'exit 1' INT TERM HUP
+
+ip netns add "$ns_robot" 2> /dev/null || skip "ip netns add failed: network namespaces unavailable"
+ip netns add "$ns_station" || skip "ip netns add failed: network namespaces unavailable"
+ip link add name "$veth_robot" type veth peer name "$veth_station" 2> /dev/null || skip "no veth"
+ip link set "$veth_robot" netns "$ns_robot"
+ip link set "$veth_station" netns "$ns_station"
+ip -n "$ns_robot" link set lo up
+ip -n "$ns_station" link set lo up
+ip -n "$ns_robot" addr add "$robot_ip/24" dev "$veth_robot"
+ip -n "$ns_station" addr add "$station_ip/24" dev "$veth_station"
+ip -n "$ns_robot" link set "$veth_robot" up
+ip -n "$ns_station" link set "$veth_station" up
+# Bounded wait until both ends are up (the pair's carrier comes up asynchronously).
+for _ in $(seq 1 50); do
+  ip -n "$ns_robot" -o link show dev "$veth_robot" | grep -q 'state UP' &&
+    ip -n "$ns_station" -o link show dev "$veth_station" | grep -q 'state UP' && break
+  sleep 0.1
+done
+
+mkdir -p "$out/config"
+out=$(cd "$out" && pwd -P)
+rm -f "$out/relay.json" "$out/relay.out" "$out/summary.txt" "$out"/config/*
+
+# The configs: config/hil's, each key this set-up needs changed (a key not found is an error, so
+# a change in config/hil cannot silently leave one behind).
+python3 - "$repo/config/hil" "$out/config" "$repo" "$robot_ip" "$station_ip" << 'EOF'
+import re, sys
+src, dst, repo, robot_ip, station_ip = sys.argv[1:6]
+
+def section_span(lines, name):
+    start = next((i for i, l in enumerate(lines) if re.match(rf"^{name}:(\s|$)", l)), None)
+    if start is None:
+        sys.exit(f"host_netns_run.sh: no section '{name}' in the config")
+    end = start + 1
+    while end < len(lines) and (lines[end].startswith((" ", "#")) or not lines[end].strip()):
+        end += 1
+    return start, end
+
+def set_key(text, section, key, value):
+    lines = text.split("\n")
+    if section is None:
+        for i, l in enumerate(lines):
+            if re.match(rf"^{key}:(\s|$)", l):
+                lines[i] = f"{key}: {value}"
+                return "\n".join(lines)
+        return text.rstrip("\n") + f"\n{key}: {value}\n"
+    start, end = section_span(lines, section)
+    for i in range(start + 1, end):
+        if re.match(rf"^  {key}:(\s|$)", lines[i]):
+            lines[i] = f"  {key}: {value}"
+            return "\n".join(lines)
+    lines.insert(start + 1, f"  {key}: {value}")  # a key the file leaves at its default
+    return "\n".join(lines)
+
+def replace_section(text, section, line):
+    lines = text.split("\n")
+    start, end = section_span(lines, section)
+    return "\n".join(lines[:start] + [line] + lines[end:])
+
+def absolute_paths(text):
+    text = text.replace("../../models/", f"{repo}/models/")
+    return text.replace(" ../follower_stack.yaml", f" {repo}/config/follower_stack.yaml")
+
+def write(name, text):
+    with open(f"{dst}/{name}", "w") as f:
+        f.write("# Generated by tests/hil/host_netns_run.sh from config/hil/" + name + "\n" + text)
+
+robot = absolute_paths(open(f"{src}/robot.yaml").read())
+robot = set_key(robot, "base", "can_interface", '"udp:47300:127.0.0.1:47301"')
+robot = set_key(robot, "link", "local_address", robot_ip)
+robot = set_key(robot, "link", "peer_address", station_ip)  # the relay's socket B
+robot = set_key(robot, "link", "peer_port", "47230")
+write("robot.yaml", robot)
+
+world = absolute_paths(open(f"{src}/world.yaml").read())
+world = set_key(world, "leader_arm", "address", robot_ip)  # the station reaches it over the veth
+world = set_key(world, "drives", "can_interface", '"udp:47301:127.0.0.1:47300"')
+world = set_key(world, None, "uinput", "false")
+write("world.yaml", world)
+
+station = absolute_paths(open(f"{src}/station.yaml").read())
+station = set_key(station, "leader", "address", robot_ip)
+station = set_key(station, "leader", "local_address", station_ip)
+station = replace_section(station, "keys", "keys: none")
+station = set_key(station, "link", "local_address", "127.0.0.1")
+station = set_key(station, "link", "peer_address", "127.0.0.1")  # the relay's socket A
+station = set_key(station, "link", "peer_port", "47231")
+station = set_key(station, "control", "initial_mode", "manipulation")
+write("station.yaml", station)
+EOF
+
+# Each of hil-run.sh's programs in its namespace: the world and the robot on the robot's side,
+# the station on the operator's. `ip netns exec` execs in place, so hil-run.sh's pids and signals
+# reach the programs themselves.
+wrapper=$out/config/teleloco-in-netns
+cat > "$wrapper" << EOF
+#!/bin/sh
+# Generated by tests/hil/host_netns_run.sh: teleloco in the namespace of its side.
+case "\$1" in
+  station) exec ip netns exec $ns_station $priority $teleloco "\$@" ;;
+  *) exec ip netns exec $ns_robot $priority $teleloco "\$@" ;;
+esac
+EOF
+chmod +x "$wrapper"
+
+echo "host_netns_run.sh: namespaces $ns_robot ($robot_ip) and $ns_station ($station_ip), relay: $relay_args"
+echo "host_netns_run.sh: load before the run: $(cut -d' ' -f1-3 /proc/loadavg)"
+# The relay in the station's namespace: A on its loopback (the station), B on the veth (the robot).
+# shellcheck disable=SC2086
+ip netns exec "$ns_station" $priority "$teleloco" relay --address 127.0.0.1 --port-a 47231 --target-a 47220 \
+  --address-b "$station_ip" --port-b 47230 --target-address-b "$robot_ip" --target-b 47210 \
+  --seed "${HIL_SEED:-1}" $relay_args > "$out/relay.json" 2> "$out/relay.out" &
+relay=$!
+for _ in $(seq 1 50); do
+  grep -q 'teleloco relay: A ' "$out/relay.out" 2> /dev/null && break
+  kill -0 "$relay" 2> /dev/null || break
+  sleep 0.1
+done
+kill -0 "$relay" 2> /dev/null || { cat "$out/relay.out"; echo "host_netns_run.sh: the relay did not start"; exit 1; }
+
+start=$(date +%s.%N)
+run_status=0
+TELELOCO=$wrapper HIL_CONFIG=$out/config HIL_WORLD_ARGS=$world_args HIL_TIMEOUT=$((timeout_s - 40)) \
+  timeout -k 10 "$timeout_s" bash "$repo/toolchain/hil-run.sh" path-tracking arm "$out" || run_status=$?
+wall=$(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$start" "$(date +%s.%N)")
+
+kill -TERM "$relay" 2> /dev/null || true
+for _ in $(seq 1 50); do kill -0 "$relay" 2> /dev/null || break; sleep 0.1; done
+kill -KILL "$relay" 2> /dev/null || true
+relay_status=0
+wait "$relay" || relay_status=$?
+relay=
+
+python3 - "$out" "$run_status" "$relay_status" "$wall" "$max_e_rms" << 'EOF'
+import json, sys
+out, run_status, relay_status, wall = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+max_e_rms = float(sys.argv[5])
+problems = []
+def load(name):
+    try:
+        return json.load(open(f"{out}/{name}"))
+    except (OSError, ValueError) as e:
+        problems.append(f"{name}: {e}")
+        return {}
+metrics, robot, station, relay = (load(n) for n in ("metrics.json", "robot-summary.json",
+                                                     "station-summary.json", "relay.json"))
+if run_status == 124: problems.append("hil-run.sh timed out")
+elif run_status: problems.append(f"hil-run.sh exited {run_status}")
+if relay_status: problems.append(f"the relay exited {relay_status}")
+m = metrics.get("metrics", {})
+if metrics and not m.get("completed"): problems.append("the experiment did not complete")
+# Completed is not enough: the tip must have drawn the circle (the lockstep simulation of this
+# trial: e_rms ≈ 0.9 cm).
+if m.get("completed") and not m.get("e_rms", 1.0) < max_e_rms:
+    problems.append(f"the path's rms error {m.get('e_rms')} m is above {max_e_rms} m")
+if metrics.get("connect_timed_out"): problems.append("the controllers did not connect")
+if robot.get("faults_seen"): problems.append(f"robot faults seen 0x{robot['faults_seen']:x}")
+if station.get("faults_seen"): problems.append(f"station faults seen 0x{station['faults_seen']:x}")
+for d in ("a_to_b", "b_to_a"):
+    c = relay.get(d, {})
+    if relay and not c.get("forwarded"): problems.append(f"the relay forwarded nothing {d}")
+    if c.get("overflow") or c.get("send_failed"): problems.append(f"the relay lost datagrams of its own {d}: {c}")
+
+def unpaced(summary):  # ticks that ran on the clock, not on a fresh arm state (late ones before)
+    return summary.get("unpaced_ticks", summary.get("late_ticks"))
+lines = [f"metrics: {json.dumps(m)}",
+         f"experiment {metrics.get('sim_seconds')} s; world ticks {metrics.get('ticks')}, late "
+         f"{metrics.get('late_ticks')}; robot ticks {robot.get('ticks')}, unpaced {unpaced(robot)}, link round "
+         f"trip {robot.get('link_round_trip_s')} s; station ticks {station.get('ticks')}, unpaced {unpaced(station)}"]
+for arm in ("follower_arm", "leader_arm"):
+    a = metrics.get(arm, {})
+    if a.get("torque_cycles"):
+        lines.append(f"world's {arm.replace('_', ' ')}: {a['torque_cycles']} cycles in torque control, "
+                     f"{a['missed_commands']} without a fresh command "
+                     f"({100.0 * (1 - a['missed_commands'] / a['torque_cycles']):.1f} % fresh), "
+                     f"{a['reflexes']} reflexes")
+for d, name in (("a_to_b", "station→robot (A→B)"), ("b_to_a", "robot→station (B→A)")):
+    c = relay.get(d, {})
+    lost = c.get("dropped_random", 0) + c.get("dropped_burst", 0)
+    share = 100.0 * lost / c["received"] if c.get("received") else 0.0
+    lines.append(f"relay {name}: received {c.get('received')}, forwarded {c.get('forwarded')}, lost {lost} "
+                 f"({share:.2f} %), reordered {c.get('reordered')}, duplicated {c.get('duplicated')}")
+lines.append(f"relay stalls {relay.get('stalls')}; wall {wall} s")
+lines.append("; ".join(problems) if problems else "ok")
+text = "".join(f"host_netns_run.sh: {l}\n" for l in lines)
+print(text, end="")
+open(f"{out}/summary.txt", "w").write(text)
+sys.exit(1 if problems else 0)
+EOF
