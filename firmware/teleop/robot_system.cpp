@@ -60,12 +60,14 @@ void RobotSystem::start(hal::Nanoseconds now) {
   if (devices_.follower.read(follower_state_) != hal::Status::kOk || !finite(follower_state_.q)) {
     throw std::runtime_error(std::string(devices_.follower.name()) + ": no valid first state");
   }
-  follower_sequence_.start(follower_state_.sequence, now);
   updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
   follower_.reset(follower_data_.q, toVec(follower_state_.tau_measured));
   reference_.anchor(follower_data_.oMtip);
   odometry_ = settings_.base_start;
-  supervisor_.start(now);
+  // The watches start with the first tick, not here: the bring-ups before it take time (the
+  // base's alone about 0.2 s), which must not count as the follower's or the station's silence.
+  watches_started_ = false;
+  (void)now;
 }
 
 void RobotSystem::stop() {
@@ -99,6 +101,11 @@ void RobotSystem::readDevices(hal::Nanoseconds now) {
   late_in_row_ = elapsed > kLate ? late_in_row_ + 1 : 0;
   fault(late_in_row_ <= settings_.overrun_limit, kFaultOverrun);
 
+  if (!watches_started_) {
+    follower_sequence_.start(follower_state_.sequence, now);
+    supervisor_.start(now);
+    watches_started_ = true;
+  }
   const bool ok = devices_.follower.read(follower_state_) == hal::Status::kOk && follower_state_.faults == 0 &&
                   follower_sequence_.update(follower_state_.sequence, now, settings_.stale_timeout) &&
                   now - follower_state_.stamp <= settings_.stale_timeout && finite(follower_state_.q) &&

@@ -120,6 +120,7 @@ class RobotSystem {
   hal::ArmState follower_state_{};
   hal::BaseState base_state_{};
   SequenceWatch follower_sequence_;
+  bool watches_started_ = false;  ///< the sequence watch and the link supervisor, at the first tick
   bool base_ok_ = true;   ///< of the newest base exchange (its own frame)
   hal::Nanoseconds last_tick_ = -1;
   int late_in_row_ = 0;

@@ -68,14 +68,15 @@ void StationSystem::start(hal::Nanoseconds now) {
     if (devices_.leader->read(leader_state_) != hal::Status::kOk || !finite(leader_state_.q)) {
       throw std::runtime_error(std::string(devices_.leader->name()) + ": no valid first state");
     }
-    leader_sequence_.start(leader_state_.sequence, now);
     updateModel(model_, leader_data_, toVec(leader_state_.q), toVec(leader_state_.dq));
     arm_.anchor(leader_data_.oMtip);
     leader_safety_.reset(toVec(leader_state_.tau_measured));
   }
   // Any first stamp is plausible (an input may have been idle since before the station started).
   last_mouse_stamp_ = last_key_stamp_ = std::numeric_limits<hal::Nanoseconds>::min();
-  supervisor_.start(now);
+  // The watches start with the first tick (the bring-ups before it take time).
+  watches_started_ = false;
+  (void)now;
 }
 
 void StationSystem::stop() {
@@ -114,6 +115,11 @@ void StationSystem::readDevices(hal::Nanoseconds now) {
   const hal::Nanoseconds elapsed = last_tick_ < 0 ? kTick : now - last_tick_;
   last_tick_ = now;
   dt_ = std::clamp(hal::toSeconds(elapsed), 0.5e-3, 5e-3);
+  if (!watches_started_) {
+    leader_sequence_.start(leader_state_.sequence, now);
+    supervisor_.start(now);
+    watches_started_ = true;
+  }
   if (devices_.leader) {
     const bool ok = devices_.leader->read(leader_state_) == hal::Status::kOk && leader_state_.faults == 0 &&
                     leader_sequence_.update(leader_state_.sequence, now, settings_.stale_timeout) &&

@@ -99,6 +99,7 @@ class StationSystem {
   hal::MouseState mouse_state_{};
   hal::KeyState key_state_{};
   SequenceWatch leader_sequence_;
+  bool watches_started_ = false;  ///< the sequence watch and the link supervisor, at the first tick
   hal::Nanoseconds last_mouse_stamp_ = 0;
   hal::Nanoseconds last_key_stamp_ = 0;
   bool mouse_ok_ = true;  ///< of the newest mouse sample (50 Hz): its fault lasts until the next

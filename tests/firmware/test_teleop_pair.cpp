@@ -143,6 +143,25 @@ TEST_F(TeleopPairTest, StartsAnchoredEngagesByItselfAndTheFirstTorqueIsGravity) 
   EXPECT_EQ(station_->faultsSeen(), 0u);
 }
 
+// The bring-ups between start() and the first tick take time (the base's about 0.2 s): that is
+// no device's silence.
+TEST_F(TeleopPairTest, TimeSpentBringingUpIsNotAStaleState) {
+  make(OperatorInterface::kArm);
+  keys_.state.stamp = clock_.now() + 300 * kMs;
+  clock_.now_ += 300 * kMs;
+  follower_.frozen = true;  // the first tick finds the state start() read
+  follower_.frozen_stamp = clock_.now();
+  leader_.frozen = true;
+  leader_.frozen_stamp = clock_.now();
+  tick();
+  EXPECT_EQ(robot_->faults(), 0u);
+  EXPECT_EQ(station_->faults(), 0u);
+  follower_.frozen = leader_.frozen = false;
+  run(20);
+  EXPECT_EQ(robot_->faultsSeen(), 0u);
+  EXPECT_EQ(station_->faultsSeen(), 0u);
+}
+
 TEST_F(TeleopPairTest, TheBaseExchangesInItsOwnSlowerFrame) {
   base_divider_ = 5;
   make(OperatorInterface::kMouse);

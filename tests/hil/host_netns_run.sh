@@ -27,7 +27,8 @@
 #   TELELOCO            the teleloco to run (default: build/default's)
 #   HOST_NETNS_WORLD_ARGS  the experiment's short variant (default "--approach-scale 0.01 --path-turns 0.5
 #                          --time-limit 60": the base starts parked at the table, half a turn)
-#   HOST_NETNS_RELAY_ARGS  the link's impairment, relay options (default: 2 % loss and 5 ms ± 2 ms each way)
+#   HOST_NETNS_RELAY_ARGS  the link's impairment, relay options (default: 2 % loss and 5 ms + 0–2 ms
+#                          of delay each way)
 #   HOST_NETNS_PRIORITY how the four programs run (default "chrt -f 20": SCHED_FIFO, as a real
 #                       robot's controller would; "" for the default scheduler)
 #   HOST_NETNS_MAX_E_RMS  the largest rms path error of a pass [m] (default 0.05)
@@ -54,6 +55,11 @@ skip() { echo "host_netns_run.sh: SKIP: $*" >&2; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "needs root (network namespaces and veth)"
 command -v ip > /dev/null || skip "no ip (iproute2)"
 command -v python3 > /dev/null || { echo "host_netns_run.sh: needs python3" >&2; exit 1; }
+# shellcheck disable=SC2086
+if [ -n "$priority" ] && ! $priority true 2> /dev/null; then
+  echo "host_netns_run.sh: '$priority' is not allowed here: the default scheduler instead" >&2
+  priority=
+fi
 
 # Unique names: this shell's pid (namespaces ≤ 255 characters, interfaces ≤ 15).
 ns_robot=tl-robot-$$
@@ -133,6 +139,8 @@ def set_key(text, section, key, value):
                 lines[i] = f"{key}: {value}"
                 return "\n".join(lines)
         return text.rstrip("\n") + f"\n{key}: {value}\n"
+    if not any(re.match(rf"^{section}:(\s|$)", l) for l in lines):  # a section left at its defaults
+        return text.rstrip("\n") + f"\n{section}:\n  {key}: {value}\n"
     start, end = section_span(lines, section)
     for i in range(start + 1, end):
         if re.match(rf"^  {key}:(\s|$)", lines[i]):
