@@ -16,7 +16,7 @@ target_link_libraries(teleloco_executive PUBLIC teleloco_hal teleloco_follower t
                       teleloco_hqp Threads::Threads PRIVATE teleloco_flags)
 
 # The composition root of `teleloco sim` (a library, so that tests can drive it tick by tick).
-add_library(teleloco_sim_run sim/sim_experiment.cpp sim/experiment_rig.cpp sim/sim_run.cpp sim/sim_report.cpp)
+add_library(teleloco_sim_run sim/sim_experiment.cpp sim/truth_trace.cpp sim/experiment_rig.cpp sim/sim_run.cpp sim/sim_report.cpp)
 target_link_libraries(teleloco_sim_run PUBLIC teleloco_executive teleloco_sim_devices
                       teleloco_sim_operator teleloco_hal_linux teleloco_urdf teleloco_hqp_config
                       nlohmann_json::nlohmann_json PRIVATE teleloco_flags)

@@ -20,6 +20,9 @@
 #   HIL_SEED        the synthetic operator's seed (default 1)
 #   HIL_WORLD_ARGS  more options for teleloco world (e.g. "--time-limit 30")
 #   HIL_TIMEOUT     wall seconds before the run is abandoned (default 1800)
+#   HIL_WORKDIR     where the programs write while they run (default: a new folder in $TMPDIR or
+#                   /tmp); copied to OUTDIR at the end. In the qemu guest /tmp is a tmpfs, while
+#                   OUTDIR is on the host over 9p, whose writes stall the whole guest
 #   HIL_FAULT       a fault to inject (toolchain/hil-faults.sh measures them): kill-station,
 #                   kill-robot, kill-world, emcy (the world raises an EMCY on a drive), loss30
 #                   (30 % loss on the link, netem), delay100 (100 ms more each way on the link)
@@ -52,12 +55,27 @@ if grep -q 'can_interface: *vcan0' "$config/robot.yaml" && ! ip link show vcan0 
   exit 77
 fi
 mkdir -p "$out"
+out=$(cd "$out" && pwd -P)
 rm -f "$out/metrics.json" "$out/robot-summary.json" "$out/station-summary.json"
+final=$out
+if [ -n "${HIL_WORKDIR:-}" ]; then
+  out=$HIL_WORKDIR made=0
+else
+  out=$(mktemp -d "${TMPDIR:-/tmp}/hil-run.XXXXXX") made=1
+fi
+mkdir -p "$out"
 
 pids=()
+publish() {  # the work folder's files into OUTDIR (once; the verdict below reads them there)
+  if [ "$out" != "$final" ]; then
+    cp -r "$out/." "$final/" && [ "$made" = 1 ] && rm -rf "$out"
+    out=$final
+  fi
+}
 cleanup() {
   for pid in "${pids[@]}"; do kill -TERM "$pid" 2> /dev/null || true; done
   wait 2> /dev/null || true
+  publish
 }
 trap cleanup EXIT
 
@@ -123,6 +141,7 @@ kill -TERM "$world" 2> /dev/null || true
 wait "$world" || world_status=$?
 pids=()
 trap - EXIT
+publish
 
 if [ -n "$fault" ]; then
   # A killed process's status is its signal's (137); the others must have stopped cleanly.

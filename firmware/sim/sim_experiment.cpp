@@ -27,7 +27,8 @@ SimExperiment::SimExperiment(const Model& model, sim::World& world, Experiment e
       step_(static_cast<hal::Nanoseconds>(std::llround(world.step_size() * 1e9))),
       steps_per_tick_(static_cast<int>(hal::kMillisecond / step_)),
       time_limit_(static_cast<hal::Nanoseconds>(std::llround(time_limit * 1e9))),
-      conveyor_(conveyor) {
+      conveyor_(conveyor),
+      trace_(time_limit) {
   if (experiment == Experiment::kPathTracking) {
     sim::PathTrackingRefereeSettings referee;
     referee.turns = length.path_turns;
@@ -60,14 +61,18 @@ void SimExperiment::act() {
 
 void SimExperiment::observe() {
   const sim::WorldTruth& truth = world_.truth();
-  if (path_) {
+  const bool sample = ticks_++ % 10 == 0;  // the trace's 100 Hz
+  if (path_ || sample) {
     forwardKinematics(model_, truth_data_, truth.follower_q);
     computeJacobian(truth_data_);
     computeManipulability(truth_data_);
+  }
+  if (path_) {
     path_->observe(truth, truth_data_.m, 1e-3);
   } else {
     target_->observe(truth);
   }
+  if (sample) trace_.record({hal::toSeconds(now_), truth.follower_tip.p, truth.base_pose, truth_data_.m});
 }
 
 void SimExperiment::fill(exec::TelemetryRecord& record) const {

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "control/model/data.h"
+#include "firmware/sim/truth_trace.h"
 #include "firmware/teleop/robot_system.h"
 #include "sim_hal/devices/sim_clock.h"
 #include "sim_hal/devices/sim_inputs.h"
@@ -52,6 +53,8 @@ class SimExperiment final : public sim::Stepper, public exec::TruthSource {
   const sim::Conveyor& conveyor() const { return conveyor_; }
   double time() const { return hal::toSeconds(now_); }
   bool operatorFinished() const { return operator_.finished(); }
+  /// The truth at 100 Hz over the run (teleloco world's world.csv and plots).
+  const TruthTrace& truthTrace() const { return trace_; }
 
  private:
   void act();
@@ -72,6 +75,8 @@ class SimExperiment final : public sim::Stepper, public exec::TruthSource {
   std::optional<sim::PathTrackingReferee> path_;
   std::optional<sim::TargetSelectionReferee> target_;
   Data truth_data_{};  // the referee's own model evaluation at the true q
+  TruthTrace trace_;
+  int ticks_ = 0;
 };
 
 }  // namespace teleloco::simrun

@@ -109,7 +109,11 @@ void printSummary(std::ostream& out, const SimRun& run, const SimSummary& summar
 }
 
 std::string drawPlots(const SimRun& run) {
-  const std::string dir = run.options().out;
+  return drawPlots(run.options().out, "log.csv", run.options().experiment, run.layout(), true);
+}
+
+std::string drawPlots(const std::string& dir, const std::string& csv, Experiment experiment,
+                      const sim::SceneLayout& layout, bool with_mode) {
   const std::string script = dir + "/plots.gp";
   std::ofstream gp(script);
   if (!gp) return script + ": cannot write";
@@ -117,13 +121,13 @@ std::string drawPlots(const SimRun& run) {
   // not depend on the column order.
   gp << "set datafile separator ','\nset key autotitle columnhead\n"
      << "set terminal pngcairo size 1000,500 noenhanced\n";
-  const bool path = run.options().experiment == Experiment::kPathTracking;
+  const bool path = experiment == Experiment::kPathTracking;
   if (path) {
-    const sim::Circle& c = run.layout().table.path;
+    const sim::Circle& c = layout.table.path;
     gp << "cx=" << c.centre.x() << "; cy=" << c.centre.y() << "; r=" << c.radius << "\n"
        << "d(x,y)=sqrt((x-cx)**2+(y-cy)**2)\n";
     gp << "set output '" << dir << "/tip_xy.png'\nset xlabel 't [s]'\nset ylabel '[m]'\n"
-       << "plot '" << dir << "/log.csv' using 'time':'truth_tip0' with lines title 'x_EE', "
+       << "plot '" << dir << '/' << csv << "' using 'time':'truth_tip0' with lines title 'x_EE', "
        << "'' using 'time':(cx+r*(column('truth_tip0')-cx)/d(column('truth_tip0'),column('truth_tip1'))) "
           "with lines dt 2 title 'x on path', "
        << "'' using 'time':'truth_tip1' with lines title 'y_EE', "
@@ -131,18 +135,19 @@ std::string drawPlots(const SimRun& run) {
           "with lines dt 2 title 'y on path'\n";
     gp << "set output '" << dir << "/tip_path.png'\nset size ratio -1\nset xlabel 'x [m]'\n"
        << "set ylabel 'y [m]'\nset parametric\nset trange [0:2*pi]\n"
-       << "plot '" << dir << "/log.csv' using 'truth_tip0':'truth_tip1' with lines title 'tip', "
+       << "plot '" << dir << '/' << csv << "' using 'truth_tip0':'truth_tip1' with lines title 'tip', "
        << "cx+r*cos(t),cy+r*sin(t) with lines lw 2 title 'target path'\n"
        << "unset parametric\nset size noratio\n";
   } else {
     gp << "set output '" << dir << "/tip_xy.png'\nset xlabel 't [s]'\nset ylabel '[m]'\n"
-       << "plot '" << dir << "/log.csv' using 'time':'truth_tip0' with lines title 'x_EE', "
+       << "plot '" << dir << '/' << csv << "' using 'time':'truth_tip0' with lines title 'x_EE', "
        << "'' using 'time':'truth_tip1' with lines title 'y_EE', "
        << "'' using 'time':'truth_tip2' with lines title 'z_EE'\n";
   }
   gp << "set output '" << dir << "/manipulability.png'\nset xlabel 't [s]'\nset ylabel 'm(q)'\n"
-     << "plot '" << dir << "/log.csv' using 'time':'m' with lines title 'm(q)', "
-     << "'' using 'time':(column('control_mode')*0.02) with steps title 'manipulation mode (0.02)'\n";
+     << "plot '" << dir << '/' << csv << "' using 'time':'m' with lines title 'm(q)'"
+     << (with_mode ? ", '' using 'time':(column('control_mode')*0.02) with steps title 'manipulation mode (0.02)'" : "")
+     << '\n';
   gp.close();
   const std::string command = "gnuplot '" + script + "' 2>'" + dir + "/gnuplot.err'";
   const int status = std::system(command.c_str());

@@ -25,6 +25,10 @@ void printSummary(std::ostream& out, const SimRun& run, const SimSummary& summar
 /// the target), DIR/tip_path.png (the path in the plane) and DIR/manipulability.png. Returns an
 /// empty string on success, else what went wrong (the run's other outputs stay valid).
 std::string drawPlots(const SimRun& run);
+/// The same from any CSV with the columns time, truth_tip0..2 and m (the robot's log, or
+/// `teleloco world`'s world.csv); with_mode: it has control_mode too (drawn with m).
+std::string drawPlots(const std::string& dir, const std::string& csv, Experiment experiment,
+                      const sim::SceneLayout& layout, bool with_mode);
 
 const char* toString(Experiment experiment);
 const char* toString(exec::OperatorInterface interface);

@@ -98,19 +98,25 @@ void RobotSystem::readDevices(hal::Nanoseconds now) {
   const hal::Nanoseconds elapsed = last_tick_ < 0 ? kTick : now - last_tick_;
   last_tick_ = now;
   dt_ = std::clamp(hal::toSeconds(elapsed), 0.5e-3, 5e-3);
-  late_in_row_ = elapsed > kLate ? late_in_row_ + 1 : 0;
-  fault(late_in_row_ <= settings_.overrun_limit, kFaultOverrun);
 
   if (!watches_started_) {
     follower_sequence_.start(follower_state_.sequence, now);
     supervisor_.start(now);
     watches_started_ = true;
   }
+  const std::uint64_t previous_sequence = follower_state_.sequence;
   const bool ok = devices_.follower.read(follower_state_) == hal::Status::kOk && follower_state_.faults == 0 &&
                   follower_sequence_.update(follower_state_.sequence, now, settings_.stale_timeout) &&
                   now - follower_state_.stamp <= settings_.stale_timeout && finite(follower_state_.q) &&
                   finite(follower_state_.dq);
   fault(ok, kFaultFollowerState);
+  // The overrun policy: a tick is late when it starts past 1.5 periods while the arm kept its pace
+  // (its state ids, its own milliseconds, advanced by more than one: we missed its cycles). When
+  // the arm itself was slow — ids advancing by one, as in an emulated HIL world that falls behind
+  // — the loop paced by it is not late; the state watches above judge the arm.
+  const bool arm_kept_pace = ok && follower_state_.sequence > previous_sequence + 1;
+  late_in_row_ = elapsed > kLate && arm_kept_pace ? late_in_row_ + 1 : 0;
+  fault(late_in_row_ <= settings_.overrun_limit, kFaultOverrun);
   if (ok) updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
   fault(base_ok_, kFaultBaseState);
 }

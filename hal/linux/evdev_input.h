@@ -127,19 +127,26 @@ class EvdevBackend : public LifecycleDevice<Interface>, protected EvdevInputThre
   /// No deflection, no key held: the input's safe state.
   virtual void release(State& state) const = 0;
 
-  void onEvent(const evdev::Event& event) override { events_.process(event); }
+  // The events are judged on the program's time line, not the kernel's: a silence timeout is a
+  // span of the program's time, and under a scaled clock (HIL) the device's reports come on the
+  // program's grid, so a kernel-time timeout would zero the axes between reports.
+  void onEvent(const evdev::Event& event) override {
+    evdev::Event e = event;
+    e.time = programTime(e.time);
+    events_.process(e);
+  }
   void publish(Nanoseconds now) override {
     State s;
-    events_.sample(now, s);
-    if (clock_ && s.stamp != 0) s.stamp = clock_->fromMonotonic(s.stamp);  // 0: no event yet
+    events_.sample(programTime(now), s);
     latest_.publish(s);
   }
   void onUnplug(Nanoseconds now) override {
     State s;
-    s.stamp = clock_ ? clock_->fromMonotonic(now) : now;
+    s.stamp = programTime(now);
     s.faults = kFaultLinkLost;
     latest_.publish(s);
   }
+  Nanoseconds programTime(Nanoseconds monotonic) const { return clock_ ? clock_->fromMonotonic(monotonic) : monotonic; }
 
   Events events_;  // the reader thread's (and checkCapabilities', before the thread starts)
 

@@ -27,7 +27,8 @@ hal::Status SimArm::read(hal::ArmState& state) {
     state.tau_measured[std::size_t(i)] = tau(i);
   }
   state.stamp = clock_.now();
-  state.sequence = ++sequence_;
+  // The world's millisecond, as the real arm's state ids: a gap shows the reader missed cycles.
+  state.sequence = 1 + static_cast<std::uint64_t>(clock_.now() / hal::kMillisecond);
   state.faults = hal::kFaultNone;
   return hal::Status::kOk;
 }

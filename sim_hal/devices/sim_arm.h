@@ -29,7 +29,6 @@ class SimArm final : public hal::LifecycleDevice<hal::Arm> {
   World& world_;
   ArmSide side_;
   const hal::Clock& clock_;
-  std::uint64_t sequence_ = 0;
 };
 
 }  // namespace teleloco::sim

@@ -2,7 +2,10 @@
 // a whole experiment, and the paper's comparisons over several seeds (Sec. III, Tables I–II).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <map>
+#include <sstream>
 
 #include "tests/firmware/sim_runs.h"
 #include "tests/support/alloc_guard.h"
@@ -39,6 +42,66 @@ TEST(SimRun, TheSameSeedGivesAByteIdenticalLog) {
     ASSERT_GT(a.size(), 100'000u);  // 15 s at 100 Hz
     EXPECT_TRUE(a == b) << "same seed, different logs";
     EXPECT_FALSE(a == c) << "the seed changes nothing";
+  }
+}
+
+// The experiment's own truth trace (teleloco world's world.csv and plots): 100 Hz over the whole
+// run, nothing dropped, the same truth the robot's log carries at the same instants, and plots
+// drawn from it.
+TEST(SimRun, TheTruthTraceFollowsTheRunAndDrawsThePlots) {
+  simrun::SimOptions options = simOptions(Experiment::kPathTracking, Interface::kMouse, true, 7, "trace");
+  options.time_limit = 5.0;
+  simrun::SimRun run(options);
+  run.start();
+  run.runToEnd();
+  const simrun::TruthTrace& trace = run.experiment().truthTrace();
+  EXPECT_EQ(trace.dropped(), 0u);
+  ASSERT_NEAR(double(trace.samples().size()), 500.0, 2.0);
+  EXPECT_EQ(simrun::TruthTrace(1.0).samples().capacity(), 102u);
+  const std::string csv = options.out + "/world.csv";
+  ASSERT_EQ(trace.writeCsv(csv), "");
+  const std::string log = readFile(run.logPath());
+  const std::string world = readFile(csv);
+  // world.csv's tip is the robot log's truth in the same 10 ms slot (within the few millimetres
+  // the tip moves in the 8 ms between their samples).
+  std::map<long long, double> log_tip;  // by the 10 ms slot (the two sample 8 ms apart)
+  {
+    std::istringstream in(log);
+    std::string line, header;
+    std::getline(in, header);
+    std::size_t column = 0;
+    {
+      std::istringstream h(header);
+      for (std::string name; std::getline(h, name, ',') && name != "truth_tip0";) ++column;
+    }
+    while (std::getline(in, line)) {
+      std::istringstream l(line);
+      std::string time, cell;
+      std::getline(l, time, ',');
+      for (std::size_t c = 1; c <= column && std::getline(l, cell, ','); ++c) {
+      }
+      log_tip[std::llround(std::stod(time) * 100.0)] = std::stod(cell);
+    }
+  }
+  std::istringstream in(world);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "time,truth_tip0,truth_tip1,truth_tip2,truth_base0,truth_base1,truth_base2,m");
+  int matched = 0;
+  for (int k = 0; k < 400 && std::getline(in, line); ++k) {
+    std::istringstream l(line);
+    std::string time, x;
+    std::getline(l, time, ',');
+    std::getline(l, x, ',');
+    const auto it = log_tip.find(std::llround(std::stod(time) * 100.0));
+    if (it == log_tip.end()) continue;
+    EXPECT_NEAR(std::stod(x), it->second, 5e-3) << "at t = " << time;
+    ++matched;
+  }
+  EXPECT_GT(matched, 100);
+  ASSERT_EQ(simrun::drawPlots(options.out, "world.csv", Experiment::kPathTracking, run.layout(), false), "");
+  for (const char* png : {"/tip_xy.png", "/tip_path.png", "/manipulability.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(options.out + png)) << png;
   }
 }
 

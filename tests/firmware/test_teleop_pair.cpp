@@ -289,10 +289,16 @@ TEST_F(TeleopPairTest, LateTicksBeyondTheOverrunLimitAreTheSafeStateAndRecoverab
   robot.overrun_limit = 3;
   make(OperatorInterface::kMouse, 1, robot);
   run(100);
-  for (int k = 0; k < 3; ++k) tick(3 * kMs);  // three late ticks: tolerated
+  // A late tick: 3 ms since the one before, while the arm streamed its 3 cycles (its ids advance
+  // by 3: the loop missed two of them).
+  auto lateTick = [this] {
+    follower_.sequence += 2;
+    tick(3 * kMs);
+  };
+  for (int k = 0; k < 3; ++k) lateTick();  // three late ticks: tolerated
   tick();
   EXPECT_EQ(robot_->faults() & kFaultOverrun, 0u);
-  for (int k = 0; k < 5; ++k) tick(3 * kMs);  // the fourth in a row is one too many
+  for (int k = 0; k < 5; ++k) lateTick();  // the fourth in a row is one too many
   EXPECT_NE(robot_->faultsSeen() & kFaultOverrun, 0u);
   EXPECT_FALSE(robot_->moving());
   run(50);
@@ -301,6 +307,19 @@ TEST_F(TeleopPairTest, LateTicksBeyondTheOverrunLimitAreTheSafeStateAndRecoverab
   pressKey(hal::kKeyEngage);
   EXPECT_EQ(robot_->linkState(), hal::LinkState::kLive);
   EXPECT_TRUE(robot_->moving());
+}
+
+// An arm that falls behind its own 1 kHz (an emulated world, docs/hil.md) paces a loop that waits
+// for it: ticks 3 ms apart whose ids advance by one each are the arm's slowness, not an overrun of
+// the controller's (the state watches judge the arm: within stale_timeout it is acceptable).
+TEST_F(TeleopPairTest, ASlowArmPacingTheLoopIsNotAnOverrun) {
+  RobotSettings robot;
+  robot.overrun_limit = 3;
+  make(OperatorInterface::kMouse, 1, robot);
+  run(100);
+  for (int k = 0; k < 20; ++k) tick(3 * kMs);  // one fresh state per tick, 3 ms apart
+  EXPECT_EQ(robot_->faultsSeen(), 0u);
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kLive);
 }
 
 TEST_F(TeleopPairTest, AGapPastT1HoldsPastT2IsLostAndTheOperatorReEngagesWithoutAJump) {

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "hal/linux/evdev_input.h"
+#include "hal/linux/realtime_clock.h"
 #include "sim_hal/devices/uinput_devices.h"
 #include "tests/support/alloc_guard.h"
 
@@ -72,6 +73,40 @@ TEST_F(EvdevInputHil, RelativeMouseAxesAndButtonsArriveAndSilenceZeroesThem) {
     return state.axes[0] == 0.0 && state.axes[5] == 0.0;
   }));
   ASSERT_EQ(mouse.deactivate(), Status::kOk);
+}
+
+// Under a scaled clock (HIL, docs/hil.md) a silence timeout is a span of the program's time: at a
+// tenth of real time, 100 ms of program time is a second of real time. Judged on the kernel's
+// time instead, the axes fell to zero between the world's reports (every 16 ms of program time
+// per axis) and the mouse interface ran at a third of its rate.
+TEST_F(EvdevInputHil, SilenceIsJudgedOnTheProgramsClock) {
+  sim::UinputMouse device;
+  const hal::ScaledClock clock(0.1);
+  hal::EvdevMouseSettings settings = mouseSettings();
+  settings.silence_timeout = 100 * hal::kMillisecond;
+  hal::EvdevMouse mouse(settings, &clock);
+  ASSERT_EQ(mouse.configure(), Status::kOk) << mouse.error();
+  ASSERT_EQ(mouse.activate(), Status::kOk) << mouse.error();
+  hal::MouseState state;
+  ASSERT_TRUE(eventually([&] {
+    device.report({120, 0, 0, 0, 0, 0}, false, false);
+    (void)mouse.read(state);
+    return state.axes[0] == 120;
+  }));
+  const auto reported = std::chrono::steady_clock::now();
+  // 400 ms of real time is 40 ms of the program's: still within the timeout.
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  (void)mouse.read(state);
+  const double held_for = std::chrono::duration<double>(std::chrono::steady_clock::now() - reported).count();
+  if (held_for < 0.9) {  // a stalled guest may have slept past the timeout: then nothing to judge
+    EXPECT_EQ(state.axes[0], 120) << "zeroed after " << held_for << " s of real time";
+  }
+  // And silent once the program's 100 ms have passed (a second of real time).
+  EXPECT_TRUE(eventually([&] {
+    (void)mouse.read(state);
+    return state.axes[0] == 0.0;
+  }));
+  EXPECT_LE(state.stamp, clock.now()) << "stamps are on the program's time line";
 }
 
 TEST_F(EvdevInputHil, AbsoluteMouseAxesAreScaledFromTheirRange) {

@@ -19,7 +19,7 @@ struct ArmState {
   JointArray dq{};            ///< joint velocities [rad/s]
   JointArray tau_measured{};  ///< measured joint torques [N·m]
   Nanoseconds stamp = 0;      ///< when the state was sampled
-  std::uint64_t sequence = 0; ///< increases with every fresh state
+  std::uint64_t sequence = 0; ///< the arm's cycle (its millisecond, as the vendor's ids): a gap is missed cycles
   std::uint32_t faults = kFaultNone;
   /// Link quality: the fraction of the last 100 commands the arm received in time (1 where
   /// there is no link), and the states this side never saw.
