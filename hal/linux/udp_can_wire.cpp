@@ -36,12 +36,6 @@ const char* toString(DropReason reason) {
   return "unknown";
 }
 
-std::uint64_t DropCounters::total() const {
-  std::uint64_t sum = 0;
-  for (std::size_t i = 1; i < by_reason.size(); ++i) sum += by_reason[i];
-  return sum;
-}
-
 bool encodable(const can::Frame& frame) {
   return frame.dlc <= kDataSize && idFits(frame.id);
 }

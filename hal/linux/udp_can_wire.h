@@ -6,11 +6,11 @@
 /// extended, data or remote, error frames); which of them a transport passes on is the
 /// transport's business (hal/linux/udp_can). No allocation, no exceptions.
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 
 #include "hal/linux/can_transport.h"
+#include "hal/linux/drop_counters.h"
 #include "hal/linux/wire_bytes.h"
 
 namespace teleloco::udpcan {
@@ -41,12 +41,7 @@ enum class DropReason : std::uint8_t {
 const char* toString(DropReason reason);
 
 /// Dropped datagrams by reason.
-struct DropCounters {
-  std::array<std::uint64_t, static_cast<std::size_t>(DropReason::kCount)> by_reason{};
-  void count(DropReason reason) { ++by_reason[static_cast<std::size_t>(reason)]; }
-  std::uint64_t operator[](DropReason reason) const { return by_reason[static_cast<std::size_t>(reason)]; }
-  std::uint64_t total() const;
-};
+using DropCounters = wire::DropCountersOf<DropReason>;
 
 /// Whether a frame may go on this wire: DLC ≤ 8, and an identifier ≤ 0x7FF unless the EFF or
 /// the ERR flag is set. Here `frame.id` is SocketCAN's can_id, flags included.

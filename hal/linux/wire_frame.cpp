@@ -22,12 +22,6 @@ const char* toString(DropReason reason) {
   return "unknown";
 }
 
-std::uint64_t DropCounters::total() const {
-  std::uint64_t sum = 0;
-  for (std::size_t i = 1; i < by_reason.size(); ++i) sum += by_reason[i];
-  return sum;
-}
-
 std::size_t seal(Bytes out, std::uint8_t kind, std::uint8_t version, std::size_t size) {
   assert(out.size() >= size && size >= kHeaderSize + kChecksumSize && size <= 0xFFFF);
   putU16(out, 0, kMagic);

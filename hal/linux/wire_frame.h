@@ -6,11 +6,11 @@
 /// protocol adds its kinds, their fixed lengths and its payload codecs. No allocation, no
 /// exceptions.
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 
+#include "hal/linux/drop_counters.h"
 #include "hal/linux/wire_bytes.h"
 
 namespace teleloco::wire {
@@ -37,12 +37,7 @@ enum class DropReason : std::uint8_t {
 const char* toString(DropReason reason);
 
 /// Dropped messages by reason.
-struct DropCounters {
-  std::array<std::uint64_t, static_cast<std::size_t>(DropReason::kCount)> by_reason{};
-  void count(DropReason reason) { ++by_reason[static_cast<std::size_t>(reason)]; }
-  std::uint64_t operator[](DropReason reason) const { return by_reason[static_cast<std::size_t>(reason)]; }
-  std::uint64_t total() const;
-};
+using DropCounters = DropCountersOf<DropReason>;
 
 /// One kind as a receiver expects it: its byte, its fixed length (header and checksum
 /// included) and the version it must carry (nullopt: any, for a message that negotiates it).
