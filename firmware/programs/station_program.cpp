@@ -12,13 +12,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
 
 #include "control/model/urdf_loader.h"
 #include "firmware/executive/executive.h"
+#include "firmware/option_names.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
 #include "firmware/programs/stop_signal.h"
@@ -196,10 +196,8 @@ Subcommand addStationCommand(CLI::App& parent) {
   app->add_option("--out", arguments->out, "folder for the station's log (created)")->capture_default_str();
   app->add_option("--time-scale", arguments->time_scale, "overrides time.time_scale (the same in all three programs)")
       ->check(CLI::Range(1e-3, 1.0));
-  const std::map<std::string, exec::OperatorInterface> interfaces = {
-      {"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
   app->add_option("--interface", arguments->interface, "arm | mouse: overrides the file's interface")
-      ->transform(CLI::CheckedTransformer(interfaces, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
   return {app, [arguments] { return runStation(*arguments); }};
 }
 

@@ -12,12 +12,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 
 #include "control/model/urdf_loader.h"
+#include "firmware/option_names.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
 #include "firmware/programs/stop_signal.h"
@@ -293,21 +293,15 @@ Subcommand addWorldCommand(CLI::App& parent) {
       "world", "Serve the hardware of a HIL run: the ODE world behind the arm protocol, CAN and uinput");
   auto arguments = std::make_shared<WorldArguments>();
   simrun::ExperimentOptions& o = arguments->experiment;
-  const std::map<std::string, simrun::Experiment> experiments = {
-      {"path-tracking", simrun::Experiment::kPathTracking},
-      {"target-selection", simrun::Experiment::kTargetSelection}};
-  const std::map<std::string, exec::OperatorInterface> interfaces = {
-      {"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
-  const std::map<std::string, bool> switches = {{"on", true}, {"off", false}};
   app->add_option("--config", arguments->config, "the world's YAML file (config/hil/world.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
   app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
-      ->transform(CLI::CheckedTransformer(experiments, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(experimentNames(), CLI::ignore_case));
   app->add_option("--interface", o.interface, "arm | mouse")
-      ->transform(CLI::CheckedTransformer(interfaces, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
   app->add_option("--manipulability", arguments->manipulability, "on | off: the eq. 15 task (as the robot runs it)")
-      ->transform(CLI::CheckedTransformer(switches, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(onOffNames(), CLI::ignore_case));
   app->add_option("--seed", o.seed, "the synthetic operator's seed");
   app->add_option("--time-limit", o.time_limit, "end after this much experiment time [s] (0: the experiment's own)")
       ->check(CLI::Range(0.0, 3600.0));

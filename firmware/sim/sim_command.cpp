@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 
+#include "firmware/option_names.h"
 #include "firmware/sim/sim_report.h"
 #include "firmware/sim/sim_run.h"
 
@@ -52,18 +53,12 @@ Subcommand addSimCommand(CLI::App& parent) {
   simrun::SimOptions& o = arguments->options;
   o.urdf = TELELOCO_DEFAULT_URDF;
   o.stack_config = TELELOCO_DEFAULT_STACK;
-  const std::map<std::string, simrun::Experiment> experiments = {
-      {"path-tracking", simrun::Experiment::kPathTracking},
-      {"target-selection", simrun::Experiment::kTargetSelection}};
-  const std::map<std::string, exec::OperatorInterface> interfaces = {
-      {"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
-  const std::map<std::string, bool> switches = {{"on", true}, {"off", false}};
   app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
-      ->transform(CLI::CheckedTransformer(experiments, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(experimentNames(), CLI::ignore_case));
   app->add_option("--interface", o.interface, "arm | mouse")
-      ->transform(CLI::CheckedTransformer(interfaces, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
   app->add_option("--manipulability", o.manipulability, "on | off: the eq. 15 task")
-      ->transform(CLI::CheckedTransformer(switches, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(onOffNames(), CLI::ignore_case));
   app->add_option("--seed", o.seed, "the synthetic operator's seed");
   app->add_option("--out", o.out, "output folder (created)")->capture_default_str();
   app->add_option("--urdf", o.urdf, "arm model")->check(CLI::ExistingFile)->capture_default_str();
