@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -43,11 +44,27 @@ struct RelayArguments {
   std::uint16_t port_b = 0;
   std::uint16_t target_a = 0;
   std::uint16_t target_b = 0;
-  ImpairmentArguments a_to_b;
-  ImpairmentArguments b_to_a;
+  std::array<ImpairmentArguments, 2> impairments;  ///< by sim::Direction
   std::uint64_t seed = 1;
   double duration = 0.0;  ///< [s]; 0: until SIGINT / SIGTERM
 };
+
+/// How the options, the settings and the report name one direction of the relay: the table
+/// both directions go through, in this order.
+struct DirectionNames {
+  sim::Direction direction;
+  const char* option_prefix;                     ///< --ab-loss, ...
+  const char* phrase;                            ///< in the options' help
+  const char* json_key;                          ///< of its counters on stdout
+  const char* arrow;                             ///< of its line on stderr
+  sim::Impairment sim::RelaySettings::*setting;  ///< its impairment in the relay's settings
+};
+constexpr std::array<DirectionNames, 2> kDirections = {{
+    {sim::Direction::kAToB, "ab", "from A to B", "a_to_b", "A→B", &sim::RelaySettings::a_to_b},
+    {sim::Direction::kBToA, "ba", "from B to A", "b_to_a", "B→A", &sim::RelaySettings::b_to_a},
+}};
+
+std::size_t indexOf(sim::Direction direction) { return static_cast<std::size_t>(direction); }
 
 hal::Nanoseconds fromMs(double ms) { return static_cast<hal::Nanoseconds>(std::llround(ms * 1e6)); }
 
@@ -105,8 +122,9 @@ int runRelay(const RelayArguments& arguments) {
   settings.port_b = arguments.port_b;
   settings.target_a = arguments.target_a;
   settings.target_b = arguments.target_b;
-  settings.a_to_b = impairment(arguments.a_to_b);
-  settings.b_to_a = impairment(arguments.b_to_a);
+  for (const DirectionNames& d : kDirections) {
+    settings.*d.setting = impairment(arguments.impairments[indexOf(d.direction)]);
+  }
   settings.seed = arguments.seed;
   if (settings.address_b.empty()) settings.address_b = settings.address;
   const std::string target_b_address =
@@ -134,24 +152,21 @@ int runRelay(const RelayArguments& arguments) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   relay->stop();
-  const sim::RelayCounters ab = relay->counters(sim::Direction::kAToB);
-  const sim::RelayCounters ba = relay->counters(sim::Direction::kBToA);
-  const nlohmann::json j = {{"a_to_b", countersJson(ab)},
-                            {"b_to_a", countersJson(ba)},
-                            {"stalls", relay->stalls()},
-                            {"seconds", elapsed()},
-                            {"seed", settings.seed}};
+  std::array<sim::RelayCounters, 2> counters;  // one snapshot a direction, for both reports
+  for (const DirectionNames& d : kDirections) counters[indexOf(d.direction)] = relay->counters(d.direction);
+  nlohmann::json j = {{"stalls", relay->stalls()}, {"seconds", elapsed()}, {"seed", settings.seed}};
+  for (const DirectionNames& d : kDirections) j[d.json_key] = countersJson(counters[indexOf(d.direction)]);
   std::cout << j.dump(2) << std::endl;
-  printLine("A→B", ab);
-  printLine("B→A", ba);
+  for (const DirectionNames& d : kDirections) printLine(d.arrow, counters[indexOf(d.direction)]);
   std::cerr << "teleloco relay: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << elapsed()
             << " s, " << relay->stalls() << " stalls (passes over "
             << sim::UdpImpairmentRelay::kStallThreshold / hal::kMillisecond << " ms apart)\n";
   return kExitOk;
 }
 
-void addImpairmentOptions(CLI::App& app, const std::string& prefix, const std::string& direction,
-                          ImpairmentArguments& a) {
+void addImpairmentOptions(CLI::App& app, const DirectionNames& names, ImpairmentArguments& a) {
+  const std::string prefix = names.option_prefix;
+  const std::string direction = names.phrase;
   app.add_option("--" + prefix + "-loss", a.loss_percent, "[%] 0–100: random loss " + direction)
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--" + prefix + "-burst", a.burst_percent,
@@ -197,8 +212,9 @@ Subcommand addRelayCommand(CLI::App& parent) {
   app->add_option("--target-b", a.target_b, "[UDP port] side B's program's port")
       ->required()
       ->check(CLI::Range(1, 65535));
-  addImpairmentOptions(*app, "ab", "from A to B", a.a_to_b);
-  addImpairmentOptions(*app, "ba", "from B to A", a.b_to_a);
+  for (const DirectionNames& d : kDirections) {
+    addImpairmentOptions(*app, d, a.impairments[indexOf(d.direction)]);
+  }
   app->add_option("--seed", a.seed, "the impairments' seed (the same seed, the same decisions)")->capture_default_str();
   app->add_option("--duration", a.duration, "[s] stop after this long; 0: at SIGINT / SIGTERM")
       ->check(CLI::Range(0.0, 1e7))
