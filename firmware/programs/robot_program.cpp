@@ -77,7 +77,7 @@ int runRobot(const RobotArguments& arguments) {
     exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks> executive(
         clock, robot, exec::RobotSystem::frameTable(base_divider), hal::kMillisecond, &hal::monotonicNow);
     std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
-    robot.start(clock.now());
+    robot.start();
     writer.start();
     std::cerr << "teleloco robot: running\n";
     const programs::PacedRun run =

@@ -152,7 +152,7 @@ int runStation(const StationArguments& arguments) {
     exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive(
         clock, station, exec::StationSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
     std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
-    station.start(clock.now());
+    station.start();
     programs::StopCondition stop(clock, config.duration);
     hal::LatestValue<StationSnapshot> published;
     std::atomic<bool> done{false};

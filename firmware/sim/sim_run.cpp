@@ -90,8 +90,8 @@ SimRun::~SimRun() {
 
 void SimRun::start() {
   try {
-    station_->start(executive_clock_->now());
-    robot_->start(executive_clock_->now());
+    station_->start();
+    robot_->start();
   } catch (const std::exception& e) {
     throw StartupError(e.what(), kExitBadInput);
   }

@@ -51,7 +51,7 @@ RobotSystem::RobotSystem(const Model& model, const RobotSettings& settings, cons
   follower_.setTaskEnabled(TaskKind::kDynamicManipulability, settings.manipulability);
 }
 
-void RobotSystem::start(hal::Nanoseconds now) {
+void RobotSystem::start() {
   // The slow bring-ups first: an arm in torque control expects an answer every period from the
   // moment it starts (it stops itself after 20 missed ones), so it comes last, just before the loop.
   bringUp(devices_.base);
@@ -67,7 +67,6 @@ void RobotSystem::start(hal::Nanoseconds now) {
   // The watches start with the first tick, not here: the bring-ups before it take time (the
   // base's alone about 0.2 s), which must not count as the follower's or the station's silence.
   watches_started_ = false;
-  (void)now;
 }
 
 void RobotSystem::stop() {

@@ -66,7 +66,7 @@ class RobotSystem {
 
   /// Configures and activates every device, reads the first states and anchors every
   /// controller there (throws std::runtime_error naming the device that failed).
-  void start(hal::Nanoseconds now);
+  void start();
   /// Deactivates the devices (their outputs go safe).
   void stop();
 

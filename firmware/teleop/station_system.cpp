@@ -58,7 +58,7 @@ StationSystem::StationSystem(const Model& model, const StationSettings& settings
   if (settings.stale_timeout < 2 * kTick) throw std::invalid_argument("stale_timeout must be at least 2 ms");
 }
 
-void StationSystem::start(hal::Nanoseconds now) {
+void StationSystem::start() {
   // The leader arm last, just before the loop (it expects an answer every period once started).
   bringUp(devices_.link);
   if (devices_.keys) bringUp(*devices_.keys);
@@ -76,7 +76,6 @@ void StationSystem::start(hal::Nanoseconds now) {
   last_mouse_stamp_ = last_key_stamp_ = std::numeric_limits<hal::Nanoseconds>::min();
   // The watches start with the first tick (the bring-ups before it take time).
   watches_started_ = false;
-  (void)now;
 }
 
 void StationSystem::stop() {

@@ -56,7 +56,7 @@ class StationSystem {
 
   /// Configures and activates every device, reads the first states and anchors (throws
   /// std::runtime_error naming the device that failed).
-  void start(hal::Nanoseconds now);
+  void start();
   /// Deactivates the devices (their outputs go safe).
   void stop();
 

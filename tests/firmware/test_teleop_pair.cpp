@@ -59,8 +59,8 @@ class TeleopPairTest : public ::testing::Test {
                            interface == OperatorInterface::kArm ? &leader_ : nullptr};
     station_ = std::make_unique<StationSystem>(model_, station_settings_, station);
     robot_ = std::make_unique<RobotSystem>(model_, robot, RobotDevices{follower_, base_, link_->robot()}, *ring_);
-    station_->start(clock_.now());
-    robot_->start(clock_.now());
+    station_->start();
+    robot_->start();
     station_exec_ = std::make_unique<StationExec>(clock_, *station_, StationSystem::frameTable(), kMs, &hal::monotonicNow);
     robot_exec_ = std::make_unique<RobotExec>(clock_, *robot_, RobotSystem::frameTable(base_divider_), kMs,
                                               &hal::monotonicNow);
@@ -452,7 +452,7 @@ TEST_F(TeleopPairTest, StartUpFailsLoudlyWhenADeviceDoesNotActivate) {
   follower_.fail_activate = true;
   sim::LoopbackLink link;
   RobotSystem robot(model_, RobotSettings{}, RobotDevices{follower_, base_, link.robot()}, *ring_);
-  EXPECT_THROW(robot.start(0), std::runtime_error);
+  EXPECT_THROW(robot.start(), std::runtime_error);
 }
 
 TEST_F(TeleopPairTest, TheArmInterfaceNeedsItsDevices) {
