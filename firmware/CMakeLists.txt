@@ -28,8 +28,8 @@ target_link_libraries(teleloco_program_config PUBLIC teleloco_executive teleloco
 
 # The deployed programs: the robot, the operator's station, the world of a HIL run, and the UDP
 # impairment relay between them.
-add_library(teleloco_programs programs/stop_signal.cpp programs/robot_program.cpp programs/station_program.cpp
-            programs/world_program.cpp programs/relay_program.cpp)
+add_library(teleloco_programs programs/program_run.cpp programs/stop_signal.cpp programs/robot_program.cpp
+            programs/station_program.cpp programs/world_program.cpp programs/relay_program.cpp)
 target_link_libraries(teleloco_programs PUBLIC teleloco_program_config teleloco_sim_run CLI11::CLI11
                       PRIVATE teleloco_sim_network teleloco_urdf teleloco_flags)
 

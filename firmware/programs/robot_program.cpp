@@ -5,15 +5,15 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 
-#include "control/model/urdf_loader.h"
+#include "control/model/model.h"
 #include "firmware/executive/executive.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
+#include "firmware/programs/program_run.h"
 #include "firmware/programs/stop_signal.h"
 #include "firmware/programs/arm_paced_loop.h"
 #include "firmware/teleop/robot_system.h"
@@ -41,59 +41,43 @@ void writeSummary(const std::string& path, const exec::RobotSystem& robot, std::
       << ",\n  \"link_round_trip_s\": " << link.quality().round_trip << "\n}\n";
 }
 
+/// The devices and the loop, once the configuration and the model are read.
+int runRobotLoop(const RobotArguments& arguments, const programs::RobotConfig& config, const Model& model) {
+  hal::ScaledClock clock(config.time.time_scale);
+  hal::UdpArm arm(config.arm, clock);
+  const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
+  hal::Cia402Base base(config.base, *bus, clock);
+  hal::UdpRobotLink link(config.link, clock);
+  exec::TelemetryRing ring;
+  exec::CsvLogWriter writer(arguments.out + "/" + config.log, ring);
+  programs::StopCondition stop(clock, config.duration);
+  exec::RobotSystem robot(model, config.control, exec::RobotDevices{arm, base, link}, ring, &stop);
+  const int base_divider = static_cast<int>(config.base.cycle / hal::kMillisecond);
+  exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks> executive(
+      clock, robot, exec::RobotSystem::frameTable(base_divider), hal::kMillisecond, &hal::monotonicNow);
+  std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
+  robot.start();
+  writer.start();
+  std::cerr << "teleloco robot: running\n";
+  const programs::PacedRun run =
+      programs::runPacedByArm(executive, arm, config.time.time_scale, [&] { return robot.finished(); });
+  const std::uint64_t ticks = run.ticks;
+  robot.stop();  // outputs safe first, then the files
+  writer.stop();
+  writeSummary(arguments.out + "/robot-summary.json", robot, ticks, run.unpaced, arm, base, link);
+  std::cerr << "teleloco robot: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
+            << " ticks (" << run.unpaced << " without a fresh arm state), faults seen 0x" << std::hex << robot.faultsSeen()
+            << std::dec << ", " << writer.written() << " log records\n";
+  return kExitOk;
+}
+
+/// What the robot reads besides its file and the model: the follower's HQP stack.
+void readStack(const RobotArguments&, programs::RobotConfig& config, const Model& model) {
+  config.control.stack = loadStackSettings(config.stack, model);
+}
+
 int runRobot(const RobotArguments& arguments) {
-  programs::RobotConfig config;
-  Model model;
-  try {
-    config = programs::loadRobotConfig(arguments.config);
-    model = loadUrdfModel(config.urdf);
-    config.control.stack = loadStackSettings(config.stack, model);
-    if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
-  } catch (const ConfigError& e) {
-    std::cerr << "teleloco robot: " << e.what() << '\n';
-    return kExitBadInput;
-  } catch (const ModelError& e) {
-    std::cerr << "teleloco robot: " << e.what() << '\n';
-    return kExitModelError;
-  }
-  std::error_code error;
-  std::filesystem::create_directories(arguments.out, error);
-  if (error) {
-    std::cerr << "teleloco robot: " << arguments.out << ": cannot create the output folder: " << error.message() << '\n';
-    return kExitBadInput;
-  }
-  programs::installStopSignals();
-  try {
-    hal::ScaledClock clock(config.time.time_scale);
-    hal::UdpArm arm(config.arm, clock);
-    const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
-    hal::Cia402Base base(config.base, *bus, clock);
-    hal::UdpRobotLink link(config.link, clock);
-    exec::TelemetryRing ring;
-    exec::CsvLogWriter writer(arguments.out + "/" + config.log, ring);
-    programs::StopCondition stop(clock, config.duration);
-    exec::RobotSystem robot(model, config.control, exec::RobotDevices{arm, base, link}, ring, &stop);
-    const int base_divider = static_cast<int>(config.base.cycle / hal::kMillisecond);
-    exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks> executive(
-        clock, robot, exec::RobotSystem::frameTable(base_divider), hal::kMillisecond, &hal::monotonicNow);
-    std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
-    robot.start();
-    writer.start();
-    std::cerr << "teleloco robot: running\n";
-    const programs::PacedRun run =
-        programs::runPacedByArm(executive, arm, config.time.time_scale, [&] { return robot.finished(); });
-    const std::uint64_t ticks = run.ticks;
-    robot.stop();  // outputs safe first, then the files
-    writer.stop();
-    writeSummary(arguments.out + "/robot-summary.json", robot, ticks, run.unpaced, arm, base, link);
-    std::cerr << "teleloco robot: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
-              << " ticks (" << run.unpaced << " without a fresh arm state), faults seen 0x" << std::hex << robot.faultsSeen()
-              << std::dec << ", " << writer.written() << " log records\n";
-    return kExitOk;
-  } catch (const std::exception& e) {
-    std::cerr << "teleloco robot: " << e.what() << '\n';
-    return kExitDeviceError;
-  }
+  return programs::runProgram("robot", arguments, programs::loadRobotConfig, readStack, runRobotLoop);
 }
 
 }  // namespace

@@ -9,18 +9,18 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <thread>
 
-#include "control/model/urdf_loader.h"
+#include "control/model/model.h"
 #include "firmware/executive/executive.h"
 #include "firmware/option_names.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
+#include "firmware/programs/program_run.h"
 #include "firmware/programs/stop_signal.h"
 #include "firmware/programs/arm_paced_loop.h"
 #include "firmware/teleop/station_system.h"
@@ -111,77 +111,60 @@ void showStatus(hal::LatestValue<StationSnapshot>& published, const std::atomic<
   if (terminal) std::fprintf(stderr, "\n");
 }
 
+/// The devices and the loop, once the configuration and the model are read.
+int runStationLoop(const StationArguments& arguments, const programs::StationConfig& config, const Model& model) {
+  hal::ScaledClock clock(config.time.time_scale);
+  const bool arm = config.control.interface == exec::OperatorInterface::kArm;
+  std::unique_ptr<hal::UdpArm> leader;
+  std::unique_ptr<hal::EvdevMouse> mouse;
+  if (arm) {
+    leader = std::make_unique<hal::UdpArm>(config.leader, clock);
+  } else {
+    mouse = std::make_unique<hal::EvdevMouse>(config.mouse, &clock);
+  }
+  std::unique_ptr<hal::EvdevKeyboard> keys;
+  if (config.keyboard) keys = std::make_unique<hal::EvdevKeyboard>(config.keys, &clock);
+  hal::UdpStationLink link(config.link, clock);
+  exec::StationSystem station(model, config.control,
+                              exec::StationDevices{link, keys.get(), mouse.get(), leader.get()});
+  exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive(
+      clock, station, exec::StationSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
+  std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
+  station.start();
+  programs::StopCondition stop(clock, config.duration);
+  hal::LatestValue<StationSnapshot> published;
+  std::atomic<bool> done{false};
+  std::thread status(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
+                     config.status_line);
+  StationTicker ticker{executive, station, link, clock, stop, published};
+  std::uint64_t late = 0, ticks = 0;
+  if (leader) {  // the leader arm paces the loop, as the follower paces the robot's
+    const programs::PacedRun run =
+        programs::runPacedByArm(ticker, *leader, config.time.time_scale, [&] { return ticker.finished(); });
+    ticks = run.ticks;
+    late = run.unpaced;
+  } else {
+    ticks = exec::runOnDeadlines(clock, hal::kMillisecond, UINT64_MAX, ticker, late);
+  }
+  station.stop();  // the leader's output safe first, then the files
+  done = true;
+  status.join();
+  std::ofstream(arguments.out + "/station-summary.json")
+      << "{\n  \"ticks\": " << ticks << ",\n  \"late_ticks\": " << late << ",\n  \"faults_seen\": "
+      << station.faultsSeen() << ",\n  \"link_received\": " << link.counters().received << "\n}\n";
+  std::cerr << "teleloco station: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
+            << " ticks (" << late << " late), faults seen 0x" << std::hex << station.faultsSeen() << std::dec
+            << '\n';
+  return kExitOk;
+}
+
+/// --interface over the file's.
+void overrideInterface(const StationArguments& arguments, programs::StationConfig& config, const Model&) {
+  if (arguments.interface) config.control.interface = *arguments.interface;
+}
+
 int runStation(const StationArguments& arguments) {
-  programs::StationConfig config;
-  Model model;
-  try {
-    config = programs::loadStationConfig(arguments.config);
-    model = loadUrdfModel(config.urdf);
-    if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
-    if (arguments.interface) config.control.interface = *arguments.interface;
-  } catch (const ConfigError& e) {
-    std::cerr << "teleloco station: " << e.what() << '\n';
-    return kExitBadInput;
-  } catch (const ModelError& e) {
-    std::cerr << "teleloco station: " << e.what() << '\n';
-    return kExitModelError;
-  }
-  std::error_code error;
-  std::filesystem::create_directories(arguments.out, error);
-  if (error) {
-    std::cerr << "teleloco station: " << arguments.out << ": cannot create the output folder: " << error.message()
-              << '\n';
-    return kExitBadInput;
-  }
-  programs::installStopSignals();
-  try {
-    hal::ScaledClock clock(config.time.time_scale);
-    const bool arm = config.control.interface == exec::OperatorInterface::kArm;
-    std::unique_ptr<hal::UdpArm> leader;
-    std::unique_ptr<hal::EvdevMouse> mouse;
-    if (arm) {
-      leader = std::make_unique<hal::UdpArm>(config.leader, clock);
-    } else {
-      mouse = std::make_unique<hal::EvdevMouse>(config.mouse, &clock);
-    }
-    std::unique_ptr<hal::EvdevKeyboard> keys;
-    if (config.keyboard) keys = std::make_unique<hal::EvdevKeyboard>(config.keys, &clock);
-    hal::UdpStationLink link(config.link, clock);
-    exec::StationSystem station(model, config.control,
-                                exec::StationDevices{link, keys.get(), mouse.get(), leader.get()});
-    exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive(
-        clock, station, exec::StationSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
-    std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
-    station.start();
-    programs::StopCondition stop(clock, config.duration);
-    hal::LatestValue<StationSnapshot> published;
-    std::atomic<bool> done{false};
-    std::thread status(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
-                       config.status_line);
-    StationTicker ticker{executive, station, link, clock, stop, published};
-    std::uint64_t late = 0, ticks = 0;
-    if (leader) {  // the leader arm paces the loop, as the follower paces the robot's
-      const programs::PacedRun run =
-          programs::runPacedByArm(ticker, *leader, config.time.time_scale, [&] { return ticker.finished(); });
-      ticks = run.ticks;
-      late = run.unpaced;
-    } else {
-      ticks = exec::runOnDeadlines(clock, hal::kMillisecond, UINT64_MAX, ticker, late);
-    }
-    station.stop();  // the leader's output safe first, then the files
-    done = true;
-    status.join();
-    std::ofstream(arguments.out + "/station-summary.json")
-        << "{\n  \"ticks\": " << ticks << ",\n  \"late_ticks\": " << late << ",\n  \"faults_seen\": "
-        << station.faultsSeen() << ",\n  \"link_received\": " << link.counters().received << "\n}\n";
-    std::cerr << "teleloco station: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
-              << " ticks (" << late << " late), faults seen 0x" << std::hex << station.faultsSeen() << std::dec
-              << '\n';
-    return kExitOk;
-  } catch (const std::exception& e) {
-    std::cerr << "teleloco station: " << e.what() << '\n';
-    return kExitDeviceError;
-  }
+  return programs::runProgram("station", arguments, programs::loadStationConfig, overrideInterface, runStationLoop);
 }
 
 }  // namespace

@@ -16,10 +16,11 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "control/model/urdf_loader.h"
+#include "control/model/model.h"
 #include "firmware/option_names.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
+#include "firmware/programs/program_run.h"
 #include "firmware/programs/stop_signal.h"
 #include "firmware/sim/experiment_rig.h"
 #include "firmware/sim/sim_report.h"
@@ -153,28 +154,8 @@ void writeMetrics(const WorldArguments& arguments, const simrun::ExperimentOptio
   std::filesystem::rename(path + ".tmp", path, error);
 }
 
-int runWorld(const WorldArguments& arguments) {
-  programs::WorldConfig config;
-  Model model;
-  try {
-    config = programs::loadWorldConfig(arguments.config);
-    model = loadUrdfModel(config.urdf);
-    if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
-  } catch (const ConfigError& e) {
-    std::cerr << "teleloco world: " << e.what() << '\n';
-    return kExitBadInput;
-  } catch (const ModelError& e) {
-    std::cerr << "teleloco world: " << e.what() << '\n';
-    return kExitModelError;
-  }
-  std::error_code error;
-  std::filesystem::create_directories(arguments.out, error);
-  if (error) {
-    std::cerr << "teleloco world: " << arguments.out << ": cannot create the output folder: " << error.message()
-              << '\n';
-    return kExitBadInput;
-  }
-  programs::installStopSignals();
+/// The world, the devices and the loop, once the configuration and the model are read.
+int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& config, const Model& model) {
   simrun::ExperimentOptions options = arguments.experiment;
   options.length.path_turns = arguments.length.path_turns >= 0.0 ? arguments.length.path_turns : config.path_turns;
   options.length.target_seconds =
@@ -182,109 +163,108 @@ int runWorld(const WorldArguments& arguments) {
   options.length.approach_scale =
       arguments.length.approach_scale >= 0.0 ? arguments.length.approach_scale : config.approach_scale;
   const bool arm = options.interface == exec::OperatorInterface::kArm;
-  try {
-    const exec::TeleopSettings settings = simrun::sceneSettings(
-        model, simrun::ExperimentRig::layoutFor(options), options.interface, arguments.manipulability);
-    simrun::ExperimentRig rig(model, options, settings);
-    sim::World& world = rig.world();
-    simrun::SimExperiment& experiment = rig.experiment();
-    if (rig.mouse()) (void)(rig.mouse()->configure() == hal::Status::kOk && rig.mouse()->activate() == hal::Status::kOk);
-    if (rig.keys()) (void)(rig.keys()->configure() == hal::Status::kOk && rig.keys()->activate() == hal::Status::kOk);
+  const exec::TeleopSettings settings = simrun::sceneSettings(
+      model, simrun::ExperimentRig::layoutFor(options), options.interface, arguments.manipulability);
+  simrun::ExperimentRig rig(model, options, settings);
+  sim::World& world = rig.world();
+  simrun::SimExperiment& experiment = rig.experiment();
+  if (rig.mouse()) (void)(rig.mouse()->configure() == hal::Status::kOk && rig.mouse()->activate() == hal::Status::kOk);
+  if (rig.keys()) (void)(rig.keys()->configure() == hal::Status::kOk && rig.keys()->activate() == hal::Status::kOk);
 
-    sim::WorldArmPlant follower_plant(world, model, sim::ArmSide::kFollower);
-    sim::ArmServer follower(config.follower_arm, follower_plant);
-    std::optional<sim::WorldArmPlant> leader_plant;
-    std::optional<sim::ArmServer> leader;
-    if (arm) {
-      leader_plant.emplace(world, model, sim::ArmSide::kLeader);
-      leader.emplace(config.leader_arm, *leader_plant);
+  sim::WorldArmPlant follower_plant(world, model, sim::ArmSide::kFollower);
+  sim::ArmServer follower(config.follower_arm, follower_plant);
+  std::optional<sim::WorldArmPlant> leader_plant;
+  std::optional<sim::ArmServer> leader;
+  if (arm) {
+    leader_plant.emplace(world, model, sim::ArmSide::kLeader);
+    leader.emplace(config.leader_arm, *leader_plant);
+  }
+  const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
+  sim::WorldWheels wheels(world);
+  sim::Cia402Drives drives(*bus, wheels, config.drives);
+  if (!arm && !config.uinput) throw std::invalid_argument("the mouse interface needs uinput (uinput: true)");
+  std::optional<InputForwarder> inputs;
+  if (config.uinput) inputs.emplace(config, !arm);
+
+  hal::ScaledClock clock(config.time.time_scale);
+  const int substeps = static_cast<int>(hal::kMillisecond / experiment.stepSize());
+  std::cerr << "teleloco world: " << simrun::toString(options.experiment) << " with the "
+            << simrun::toString(options.interface) << " interface, seed " << options.seed
+            << "; serving the follower arm on TCP " << follower.tcpPort()
+            << (arm ? ", the leader on TCP " + std::to_string(leader->tcpPort()) : std::string())
+            << ", the drives on " << config.can_interface << "\n";
+
+  // Until both arms are in torque control the world stands still (no physics step: the
+  // experiment's time starts with the operator's), serving states and the drives' bring-up.
+  auto controlled = [&] {
+    return follower.mode() == armwire::ArmMode::kTorque && (!arm || leader->mode() == armwire::ArmMode::kTorque);
+  };
+  const auto wall_start = std::chrono::steady_clock::now();
+  hal::Nanoseconds deadline = clock.now();
+  bool running = false;
+  std::uint64_t ticks = 0, late = 0;
+  bool timed_out = false;
+  // After the experiment the world goes on (physics only, the operator's hands off) until it is
+  // told to stop, so the controllers are stopped first and never see their hardware vanish.
+  bool done = false;
+  double wall = 0.0;
+  WorldEvents events;
+  while (!programs::stopRequested()) {
+    follower.applyCommands();
+    if (leader) leader->applyCommands();
+    if (!running && controlled()) {
+      running = true;
+      std::cerr << "teleloco world: the controllers have the arms: the experiment starts\n";
     }
-    const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
-    sim::WorldWheels wheels(world);
-    sim::Cia402Drives drives(*bus, wheels, config.drives);
-    if (!arm && !config.uinput) throw std::invalid_argument("the mouse interface needs uinput (uinput: true)");
-    std::optional<InputForwarder> inputs;
-    if (config.uinput) inputs.emplace(config, !arm);
-
-    hal::ScaledClock clock(config.time.time_scale);
-    const int substeps = static_cast<int>(hal::kMillisecond / experiment.stepSize());
-    std::cerr << "teleloco world: " << simrun::toString(options.experiment) << " with the "
-              << simrun::toString(options.interface) << " interface, seed " << options.seed
-              << "; serving the follower arm on TCP " << follower.tcpPort()
-              << (arm ? ", the leader on TCP " + std::to_string(leader->tcpPort()) : std::string())
-              << ", the drives on " << config.can_interface << "\n";
-
-    // Until both arms are in torque control the world stands still (no physics step: the
-    // experiment's time starts with the operator's), serving states and the drives' bring-up.
-    auto controlled = [&] {
-      return follower.mode() == armwire::ArmMode::kTorque && (!arm || leader->mode() == armwire::ArmMode::kTorque);
-    };
-    const auto wall_start = std::chrono::steady_clock::now();
-    hal::Nanoseconds deadline = clock.now();
-    bool running = false;
-    std::uint64_t ticks = 0, late = 0;
-    bool timed_out = false;
-    // After the experiment the world goes on (physics only, the operator's hands off) until it is
-    // told to stop, so the controllers are stopped first and never see their hardware vanish.
-    bool done = false;
-    double wall = 0.0;
-    WorldEvents events;
-    while (!programs::stopRequested()) {
-      follower.applyCommands();
-      if (leader) leader->applyCommands();
-      if (!running && controlled()) {
-        running = true;
-        std::cerr << "teleloco world: the controllers have the arms: the experiment starts\n";
-      }
-      if (running && !done) {
-        for (int i = 0; i < substeps; ++i) experiment.step();
-        if (inputs) inputs->forward(rig.mouse(), rig.keys(), clock.now());
-        ++ticks;
-      } else if (done) {
-        for (int i = 0; i < substeps; ++i) world.step();
-      } else if (hal::toSeconds(clock.now()) > config.connect_timeout) {  // its time: the bring-ups scale too
-        timed_out = true;
-        break;
-      }
-      if (programs::takeFaultRequest()) {
-        drives.raiseFault(0, 0x2310);  // an over-current on the front-left drive
-        events.emcyRaised(hal::toSeconds(clock.now()));
-        std::cerr << "teleloco world: EMCY 0x2310 raised on the first drive\n";
-      }
-      drives.step(clock.now());
-      events.observe(hal::toSeconds(clock.now()), follower, leader ? &*leader : nullptr, drives);
-      follower.sendState(clock.now());
-      if (leader) leader->sendState(clock.now());
-      if (running && !done && experiment.finished()) {
-        done = true;
-        wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-        writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
-                     timed_out);
-        std::cerr << "teleloco world: done after " << experiment.time() << " s of experiment (" << wall
-                  << " s wall, " << late << " late ticks): " << simrun::experimentMetrics(experiment).dump()
-                  << "\n";
-        if (!arguments.linger) break;
-        std::cerr << "teleloco world: holding the arms until SIGINT / SIGTERM\n";
-      }
-      deadline += hal::kMillisecond;
-      if (clock.now() > deadline) ++late;
-      clock.sleepUntil(deadline);
+    if (running && !done) {
+      for (int i = 0; i < substeps; ++i) experiment.step();
+      if (inputs) inputs->forward(rig.mouse(), rig.keys(), clock.now());
+      ++ticks;
+    } else if (done) {
+      for (int i = 0; i < substeps; ++i) world.step();
+    } else if (hal::toSeconds(clock.now()) > config.connect_timeout) {  // its time: the bring-ups scale too
+      timed_out = true;
+      break;
     }
-    {  // at exit too: the events after the experiment (a fault injected late) are in it
-      if (!done) wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    if (programs::takeFaultRequest()) {
+      drives.raiseFault(0, 0x2310);  // an over-current on the front-left drive
+      events.emcyRaised(hal::toSeconds(clock.now()));
+      std::cerr << "teleloco world: EMCY 0x2310 raised on the first drive\n";
+    }
+    drives.step(clock.now());
+    events.observe(hal::toSeconds(clock.now()), follower, leader ? &*leader : nullptr, drives);
+    follower.sendState(clock.now());
+    if (leader) leader->sendState(clock.now());
+    if (running && !done && experiment.finished()) {
+      done = true;
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
                    timed_out);
+      std::cerr << "teleloco world: done after " << experiment.time() << " s of experiment (" << wall
+                << " s wall, " << late << " late ticks): " << simrun::experimentMetrics(experiment).dump()
+                << "\n";
+      if (!arguments.linger) break;
+      std::cerr << "teleloco world: holding the arms until SIGINT / SIGTERM\n";
     }
-    if (timed_out) {
-      std::cerr << "teleloco world: the controllers did not take the arms within " << config.connect_timeout
-                << " s\n";
-      return kExitDeviceError;
-    }
-    return kExitOk;
-  } catch (const std::exception& e) {
-    std::cerr << "teleloco world: " << e.what() << '\n';
+    deadline += hal::kMillisecond;
+    if (clock.now() > deadline) ++late;
+    clock.sleepUntil(deadline);
+  }
+  {  // at exit too: the events after the experiment (a fault injected late) are in it
+    if (!done) wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
+                 timed_out);
+  }
+  if (timed_out) {
+    std::cerr << "teleloco world: the controllers did not take the arms within " << config.connect_timeout
+              << " s\n";
     return kExitDeviceError;
   }
+  return kExitOk;
+}
+
+int runWorld(const WorldArguments& arguments) {
+  return programs::runProgram("world", arguments, programs::loadWorldConfig, nullptr, runWorldLoop);
 }
 }  // namespace
 
