@@ -15,6 +15,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stop_token>
+#include <thread>
 
 #include "control/model/model.h"
 #include "firmware/option_names.h"
@@ -24,6 +26,7 @@
 #include "firmware/programs/stop_signal.h"
 #include "firmware/sim/experiment_rig.h"
 #include "firmware/sim/sim_report.h"
+#include "firmware/telemetry/spsc_ring.h"
 #include "hal/linux/realtime_clock.h"
 #include "hal/linux/can_transports.h"
 #include "sim_hal/devices/world_arm_plant.h"
@@ -118,6 +121,77 @@ class WorldEvents {
   double heartbeat_timeout_ = -1, quick_stop_ = -1, emcy_ = -1, wheels_stopped_ = -1;
 };
 
+/// The EMCY error code the world raises on SIGUSR1: an over-current (CiA 301's 0x2310).
+constexpr std::uint16_t kInjectedEmcy = 0x2310;
+
+/// Something the world's loop has to tell a person, and toolchain/hil-run.sh, which waits for
+/// "the experiment starts": recorded in the tick, printed by the NoticePrinter.
+struct WorldNotice {
+  enum Kind : std::uint8_t { kExperimentStarts, kEmcyRaised, kExperimentDone };
+  Kind kind = kExperimentStarts;
+  double experiment_seconds = 0.0;  ///< kExperimentDone: the experiment's time [s]
+  double wall_seconds = 0.0;        ///< kExperimentDone: wall time since the loop began [s]
+  std::uint64_t late = 0;           ///< kExperimentDone: late ticks
+};
+
+/// Prints the loop's notices on stderr from a thread of its own, in their order and within about
+/// kPeriod of the tick that recorded them, so that a slow stderr (a terminal, a full pipe) never
+/// holds up a tick. What is left is printed by finish(), or by the destructor.
+class NoticePrinter {
+ public:
+  static constexpr std::chrono::milliseconds kPeriod{20};
+
+  /// experiment: its metrics are read for kExperimentDone only. The loop tells that after its
+  /// last experiment.step() and never steps it again, so the two threads only ever read it.
+  NoticePrinter(const simrun::SimExperiment& experiment, bool linger)
+      : experiment_(experiment), linger_(linger), thread_([this](std::stop_token stop) { run(stop); }) {}
+
+  /// The loop's side: wait-free, no allocation. A notice that finds the ring full is not printed
+  /// (64 of them within kPeriod: only a flood of SIGUSR1 does that).
+  void tell(const WorldNotice& notice) { (void)ring_.push(notice); }
+
+  /// Prints what is left and stops the thread; idempotent.
+  void finish() {
+    thread_.request_stop();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void run(const std::stop_token& stop) {
+    while (!stop.stop_requested()) {
+      std::this_thread::sleep_for(kPeriod);
+      printPending();
+    }
+    printPending();
+  }
+  void printPending() {
+    WorldNotice n;
+    while (ring_.pop(n)) print(n);
+  }
+  void print(const WorldNotice& n) const {
+    switch (n.kind) {
+      case WorldNotice::kExperimentStarts:
+        std::cerr << "teleloco world: the controllers have the arms: the experiment starts\n";
+        break;
+      case WorldNotice::kEmcyRaised:
+        std::cerr << "teleloco world: EMCY 0x" << std::hex << kInjectedEmcy << std::dec
+                  << " raised on the first drive\n";
+        break;
+      case WorldNotice::kExperimentDone:
+        std::cerr << "teleloco world: done after " << n.experiment_seconds << " s of experiment (" << n.wall_seconds
+                  << " s wall, " << n.late << " late ticks): " << simrun::experimentMetrics(experiment_).dump()
+                  << "\n";
+        if (linger_) std::cerr << "teleloco world: holding the arms until SIGINT / SIGTERM\n";
+        break;
+    }
+  }
+
+  const simrun::SimExperiment& experiment_;
+  const bool linger_;
+  exec::SpscRing<WorldNotice, 64> ring_;
+  std::jthread thread_;  // last: it starts once the rest is built, and is joined first
+};
+
 nlohmann::json armJson(const sim::ArmServer& server) {
   const sim::ArmServerCounters& c = server.counters();
   return {{"torque_cycles", c.torque_cycles}, {"missed_commands", c.missed_commands}, {"reflexes", c.reflexes},
@@ -209,12 +283,13 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
   bool done = false;
   double wall = 0.0;
   WorldEvents events;
+  NoticePrinter notices(experiment, arguments.linger);
   while (!programs::stopRequested()) {
     follower.applyCommands();
     if (leader) leader->applyCommands();
     if (!running && controlled()) {
       running = true;
-      std::cerr << "teleloco world: the controllers have the arms: the experiment starts\n";
+      notices.tell({WorldNotice::kExperimentStarts});
     }
     if (running && !done) {
       for (int i = 0; i < substeps; ++i) experiment.step();
@@ -227,9 +302,9 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
       break;
     }
     if (programs::takeFaultRequest()) {
-      drives.raiseFault(0, 0x2310);  // an over-current on the front-left drive
+      drives.raiseFault(0, kInjectedEmcy);  // on the front-left drive
       events.emcyRaised(hal::toSeconds(clock.now()));
-      std::cerr << "teleloco world: EMCY 0x2310 raised on the first drive\n";
+      notices.tell({WorldNotice::kEmcyRaised});
     }
     drives.step(clock.now());
     events.observe(hal::toSeconds(clock.now()), follower, leader ? &*leader : nullptr, drives);
@@ -240,16 +315,14 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
       wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
                    timed_out);
-      std::cerr << "teleloco world: done after " << experiment.time() << " s of experiment (" << wall
-                << " s wall, " << late << " late ticks): " << simrun::experimentMetrics(experiment).dump()
-                << "\n";
+      notices.tell({WorldNotice::kExperimentDone, experiment.time(), wall, late});
       if (!arguments.linger) break;
-      std::cerr << "teleloco world: holding the arms until SIGINT / SIGTERM\n";
     }
     deadline += hal::kMillisecond;
     if (clock.now() > deadline) ++late;
     clock.sleepUntil(deadline);
   }
+  notices.finish();
   {  // at exit too: the events after the experiment (a fault injected late) are in it
     if (!done) wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
