@@ -12,17 +12,21 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stop_token>
+#include <thread>
 
-#include "control/model/urdf_loader.h"
+#include "control/model/model.h"
+#include "firmware/option_names.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
+#include "firmware/programs/program_run.h"
 #include "firmware/programs/stop_signal.h"
 #include "firmware/sim/experiment_rig.h"
 #include "firmware/sim/sim_report.h"
+#include "firmware/telemetry/spsc_ring.h"
 #include "hal/linux/realtime_clock.h"
 #include "hal/linux/can_transports.h"
 #include "sim_hal/devices/world_arm_plant.h"
@@ -117,6 +121,77 @@ class WorldEvents {
   double heartbeat_timeout_ = -1, quick_stop_ = -1, emcy_ = -1, wheels_stopped_ = -1;
 };
 
+/// The EMCY error code the world raises on SIGUSR1: an over-current (CiA 301's 0x2310).
+constexpr std::uint16_t kInjectedEmcy = 0x2310;
+
+/// Something the world's loop has to tell a person, and toolchain/hil-run.sh, which waits for
+/// "the experiment starts": recorded in the tick, printed by the NoticePrinter.
+struct WorldNotice {
+  enum Kind : std::uint8_t { kExperimentStarts, kEmcyRaised, kExperimentDone };
+  Kind kind = kExperimentStarts;
+  double experiment_seconds = 0.0;  ///< kExperimentDone: the experiment's time [s]
+  double wall_seconds = 0.0;        ///< kExperimentDone: wall time since the loop began [s]
+  std::uint64_t late = 0;           ///< kExperimentDone: late ticks
+};
+
+/// Prints the loop's notices on stderr from a thread of its own, in their order and within about
+/// kPeriod of the tick that recorded them, so that a slow stderr (a terminal, a full pipe) never
+/// holds up a tick. What is left is printed by finish(), or by the destructor.
+class NoticePrinter {
+ public:
+  static constexpr std::chrono::milliseconds kPeriod{20};
+
+  /// experiment: its metrics are read for kExperimentDone only. The loop tells that after its
+  /// last experiment.step() and never steps it again, so the two threads only ever read it.
+  NoticePrinter(const simrun::SimExperiment& experiment, bool linger)
+      : experiment_(experiment), linger_(linger), thread_([this](std::stop_token stop) { run(stop); }) {}
+
+  /// The loop's side: wait-free, no allocation. A notice that finds the ring full is not printed
+  /// (64 of them within kPeriod: only a flood of SIGUSR1 does that).
+  void tell(const WorldNotice& notice) { (void)ring_.push(notice); }
+
+  /// Prints what is left and stops the thread; idempotent.
+  void finish() {
+    thread_.request_stop();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void run(const std::stop_token& stop) {
+    while (!stop.stop_requested()) {
+      std::this_thread::sleep_for(kPeriod);
+      printPending();
+    }
+    printPending();
+  }
+  void printPending() {
+    WorldNotice n;
+    while (ring_.pop(n)) print(n);
+  }
+  void print(const WorldNotice& n) const {
+    switch (n.kind) {
+      case WorldNotice::kExperimentStarts:
+        std::cerr << "teleloco world: the controllers have the arms: the experiment starts\n";
+        break;
+      case WorldNotice::kEmcyRaised:
+        std::cerr << "teleloco world: EMCY 0x" << std::hex << kInjectedEmcy << std::dec
+                  << " raised on the first drive\n";
+        break;
+      case WorldNotice::kExperimentDone:
+        std::cerr << "teleloco world: done after " << n.experiment_seconds << " s of experiment (" << n.wall_seconds
+                  << " s wall, " << n.late << " late ticks): " << simrun::experimentMetrics(experiment_).dump()
+                  << "\n";
+        if (linger_) std::cerr << "teleloco world: holding the arms until SIGINT / SIGTERM\n";
+        break;
+    }
+  }
+
+  const simrun::SimExperiment& experiment_;
+  const bool linger_;
+  exec::SpscRing<WorldNotice, 64> ring_;
+  std::jthread thread_;  // last: it starts once the rest is built, and is joined first
+};
+
 nlohmann::json armJson(const sim::ArmServer& server) {
   const sim::ArmServerCounters& c = server.counters();
   return {{"torque_cycles", c.torque_cycles}, {"missed_commands", c.missed_commands}, {"reflexes", c.reflexes},
@@ -153,28 +228,8 @@ void writeMetrics(const WorldArguments& arguments, const simrun::ExperimentOptio
   std::filesystem::rename(path + ".tmp", path, error);
 }
 
-int runWorld(const WorldArguments& arguments) {
-  programs::WorldConfig config;
-  Model model;
-  try {
-    config = programs::loadWorldConfig(arguments.config);
-    model = loadUrdfModel(config.urdf);
-    if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
-  } catch (const ConfigError& e) {
-    std::cerr << "teleloco world: " << e.what() << '\n';
-    return kExitBadInput;
-  } catch (const ModelError& e) {
-    std::cerr << "teleloco world: " << e.what() << '\n';
-    return kExitModelError;
-  }
-  std::error_code error;
-  std::filesystem::create_directories(arguments.out, error);
-  if (error) {
-    std::cerr << "teleloco world: " << arguments.out << ": cannot create the output folder: " << error.message()
-              << '\n';
-    return kExitBadInput;
-  }
-  programs::installStopSignals();
+/// The world, the devices and the loop, once the configuration and the model are read.
+int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& config, const Model& model) {
   simrun::ExperimentOptions options = arguments.experiment;
   options.length.path_turns = arguments.length.path_turns >= 0.0 ? arguments.length.path_turns : config.path_turns;
   options.length.target_seconds =
@@ -182,109 +237,107 @@ int runWorld(const WorldArguments& arguments) {
   options.length.approach_scale =
       arguments.length.approach_scale >= 0.0 ? arguments.length.approach_scale : config.approach_scale;
   const bool arm = options.interface == exec::OperatorInterface::kArm;
-  try {
-    const exec::TeleopSettings settings = simrun::sceneSettings(
-        model, simrun::ExperimentRig::layoutFor(options), options.interface, arguments.manipulability);
-    simrun::ExperimentRig rig(model, options, settings);
-    sim::World& world = rig.world();
-    simrun::SimExperiment& experiment = rig.experiment();
-    if (rig.mouse()) (void)(rig.mouse()->configure() == hal::Status::kOk && rig.mouse()->activate() == hal::Status::kOk);
-    if (rig.keys()) (void)(rig.keys()->configure() == hal::Status::kOk && rig.keys()->activate() == hal::Status::kOk);
+  const exec::TeleopSettings settings = simrun::sceneSettings(
+      model, simrun::ExperimentRig::layoutFor(options), options.interface, arguments.manipulability);
+  simrun::ExperimentRig rig(model, options, settings);
+  sim::World& world = rig.world();
+  simrun::SimExperiment& experiment = rig.experiment();
+  if (rig.mouse()) (void)(rig.mouse()->configure() == hal::Status::kOk && rig.mouse()->activate() == hal::Status::kOk);
+  if (rig.keys()) (void)(rig.keys()->configure() == hal::Status::kOk && rig.keys()->activate() == hal::Status::kOk);
 
-    sim::WorldArmPlant follower_plant(world, model, sim::ArmSide::kFollower);
-    sim::ArmServer follower(config.follower_arm, follower_plant);
-    std::optional<sim::WorldArmPlant> leader_plant;
-    std::optional<sim::ArmServer> leader;
-    if (arm) {
-      leader_plant.emplace(world, model, sim::ArmSide::kLeader);
-      leader.emplace(config.leader_arm, *leader_plant);
+  sim::WorldArmPlant follower_plant(world, model, sim::ArmSide::kFollower);
+  sim::ArmServer follower(config.follower_arm, follower_plant);
+  std::optional<sim::WorldArmPlant> leader_plant;
+  std::optional<sim::ArmServer> leader;
+  if (arm) {
+    leader_plant.emplace(world, model, sim::ArmSide::kLeader);
+    leader.emplace(config.leader_arm, *leader_plant);
+  }
+  const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
+  sim::WorldWheels wheels(world);
+  sim::Cia402Drives drives(*bus, wheels, config.drives);
+  if (!arm && !config.uinput) throw std::invalid_argument("the mouse interface needs uinput (uinput: true)");
+  std::optional<InputForwarder> inputs;
+  if (config.uinput) inputs.emplace(config, !arm);
+
+  hal::ScaledClock clock(config.time.time_scale);
+  const int substeps = static_cast<int>(hal::kMillisecond / experiment.stepSize());
+  std::cerr << "teleloco world: " << simrun::toString(options.experiment) << " with the "
+            << simrun::toString(options.interface) << " interface, seed " << options.seed
+            << "; serving the follower arm on TCP " << follower.tcpPort()
+            << (arm ? ", the leader on TCP " + std::to_string(leader->tcpPort()) : std::string())
+            << ", the drives on " << config.can_interface << "\n";
+
+  // Until both arms are in torque control the world stands still (no physics step: the
+  // experiment's time starts with the operator's), serving states and the drives' bring-up.
+  auto controlled = [&] {
+    return follower.mode() == armwire::ArmMode::kTorque && (!arm || leader->mode() == armwire::ArmMode::kTorque);
+  };
+  const auto wall_start = std::chrono::steady_clock::now();
+  hal::Nanoseconds deadline = clock.now();
+  bool running = false;
+  std::uint64_t ticks = 0, late = 0;
+  bool timed_out = false;
+  // After the experiment the world goes on (physics only, the operator's hands off) until it is
+  // told to stop, so the controllers are stopped first and never see their hardware vanish.
+  bool done = false;
+  double wall = 0.0;
+  WorldEvents events;
+  NoticePrinter notices(experiment, arguments.linger);
+  while (!programs::stopRequested()) {
+    follower.applyCommands();
+    if (leader) leader->applyCommands();
+    if (!running && controlled()) {
+      running = true;
+      notices.tell({WorldNotice::kExperimentStarts});
     }
-    const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
-    sim::WorldWheels wheels(world);
-    sim::Cia402Drives drives(*bus, wheels, config.drives);
-    if (!arm && !config.uinput) throw std::invalid_argument("the mouse interface needs uinput (uinput: true)");
-    std::optional<InputForwarder> inputs;
-    if (config.uinput) inputs.emplace(config, !arm);
-
-    hal::ScaledClock clock(config.time.time_scale);
-    const int substeps = static_cast<int>(hal::kMillisecond / experiment.stepSize());
-    std::cerr << "teleloco world: " << simrun::toString(options.experiment) << " with the "
-              << simrun::toString(options.interface) << " interface, seed " << options.seed
-              << "; serving the follower arm on TCP " << follower.tcpPort()
-              << (arm ? ", the leader on TCP " + std::to_string(leader->tcpPort()) : std::string())
-              << ", the drives on " << config.can_interface << "\n";
-
-    // Until both arms are in torque control the world stands still (no physics step: the
-    // experiment's time starts with the operator's), serving states and the drives' bring-up.
-    auto controlled = [&] {
-      return follower.mode() == armwire::ArmMode::kTorque && (!arm || leader->mode() == armwire::ArmMode::kTorque);
-    };
-    const auto wall_start = std::chrono::steady_clock::now();
-    hal::Nanoseconds deadline = clock.now();
-    bool running = false;
-    std::uint64_t ticks = 0, late = 0;
-    bool timed_out = false;
-    // After the experiment the world goes on (physics only, the operator's hands off) until it is
-    // told to stop, so the controllers are stopped first and never see their hardware vanish.
-    bool done = false;
-    double wall = 0.0;
-    WorldEvents events;
-    while (!programs::stopRequested()) {
-      follower.applyCommands();
-      if (leader) leader->applyCommands();
-      if (!running && controlled()) {
-        running = true;
-        std::cerr << "teleloco world: the controllers have the arms: the experiment starts\n";
-      }
-      if (running && !done) {
-        for (int i = 0; i < substeps; ++i) experiment.step();
-        if (inputs) inputs->forward(rig.mouse(), rig.keys(), clock.now());
-        ++ticks;
-      } else if (done) {
-        for (int i = 0; i < substeps; ++i) world.step();
-      } else if (hal::toSeconds(clock.now()) > config.connect_timeout) {  // its time: the bring-ups scale too
-        timed_out = true;
-        break;
-      }
-      if (programs::takeFaultRequest()) {
-        drives.raiseFault(0, 0x2310);  // an over-current on the front-left drive
-        events.emcyRaised(hal::toSeconds(clock.now()));
-        std::cerr << "teleloco world: EMCY 0x2310 raised on the first drive\n";
-      }
-      drives.step(clock.now());
-      events.observe(hal::toSeconds(clock.now()), follower, leader ? &*leader : nullptr, drives);
-      follower.sendState(clock.now());
-      if (leader) leader->sendState(clock.now());
-      if (running && !done && experiment.finished()) {
-        done = true;
-        wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-        writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
-                     timed_out);
-        std::cerr << "teleloco world: done after " << experiment.time() << " s of experiment (" << wall
-                  << " s wall, " << late << " late ticks): " << simrun::experimentMetrics(experiment).dump()
-                  << "\n";
-        if (!arguments.linger) break;
-        std::cerr << "teleloco world: holding the arms until SIGINT / SIGTERM\n";
-      }
-      deadline += hal::kMillisecond;
-      if (clock.now() > deadline) ++late;
-      clock.sleepUntil(deadline);
+    if (running && !done) {
+      for (int i = 0; i < substeps; ++i) experiment.step();
+      if (inputs) inputs->forward(rig.mouse(), rig.keys(), clock.now());
+      ++ticks;
+    } else if (done) {
+      for (int i = 0; i < substeps; ++i) world.step();
+    } else if (hal::toSeconds(clock.now()) > config.connect_timeout) {  // its time: the bring-ups scale too
+      timed_out = true;
+      break;
     }
-    {  // at exit too: the events after the experiment (a fault injected late) are in it
-      if (!done) wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    if (programs::takeFaultRequest()) {
+      drives.raiseFault(0, kInjectedEmcy);  // on the front-left drive
+      events.emcyRaised(hal::toSeconds(clock.now()));
+      notices.tell({WorldNotice::kEmcyRaised});
+    }
+    drives.step(clock.now());
+    events.observe(hal::toSeconds(clock.now()), follower, leader ? &*leader : nullptr, drives);
+    follower.sendState(clock.now());
+    if (leader) leader->sendState(clock.now());
+    if (running && !done && experiment.finished()) {
+      done = true;
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
                    timed_out);
+      notices.tell({WorldNotice::kExperimentDone, experiment.time(), wall, late});
+      if (!arguments.linger) break;
     }
-    if (timed_out) {
-      std::cerr << "teleloco world: the controllers did not take the arms within " << config.connect_timeout
-                << " s\n";
-      return kExitDeviceError;
-    }
-    return kExitOk;
-  } catch (const std::exception& e) {
-    std::cerr << "teleloco world: " << e.what() << '\n';
+    deadline += hal::kMillisecond;
+    if (clock.now() > deadline) ++late;
+    clock.sleepUntil(deadline);
+  }
+  notices.finish();
+  {  // at exit too: the events after the experiment (a fault injected late) are in it
+    if (!done) wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
+                 timed_out);
+  }
+  if (timed_out) {
+    std::cerr << "teleloco world: the controllers did not take the arms within " << config.connect_timeout
+              << " s\n";
     return kExitDeviceError;
   }
+  return kExitOk;
+}
+
+int runWorld(const WorldArguments& arguments) {
+  return programs::runProgram("world", arguments, programs::loadWorldConfig, nullptr, runWorldLoop);
 }
 }  // namespace
 
@@ -293,21 +346,15 @@ Subcommand addWorldCommand(CLI::App& parent) {
       "world", "Serve the hardware of a HIL run: the ODE world behind the arm protocol, CAN and uinput");
   auto arguments = std::make_shared<WorldArguments>();
   simrun::ExperimentOptions& o = arguments->experiment;
-  const std::map<std::string, simrun::Experiment> experiments = {
-      {"path-tracking", simrun::Experiment::kPathTracking},
-      {"target-selection", simrun::Experiment::kTargetSelection}};
-  const std::map<std::string, exec::OperatorInterface> interfaces = {
-      {"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
-  const std::map<std::string, bool> switches = {{"on", true}, {"off", false}};
   app->add_option("--config", arguments->config, "the world's YAML file (config/hil/world.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
   app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
-      ->transform(CLI::CheckedTransformer(experiments, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(experimentNames(), CLI::ignore_case));
   app->add_option("--interface", o.interface, "arm | mouse")
-      ->transform(CLI::CheckedTransformer(interfaces, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
   app->add_option("--manipulability", arguments->manipulability, "on | off: the eq. 15 task (as the robot runs it)")
-      ->transform(CLI::CheckedTransformer(switches, CLI::ignore_case));
+      ->transform(CLI::CheckedTransformer(onOffNames(), CLI::ignore_case));
   app->add_option("--seed", o.seed, "the synthetic operator's seed");
   app->add_option("--time-limit", o.time_limit, "end after this much experiment time [s] (0: the experiment's own)")
       ->check(CLI::Range(0.0, 3600.0));
