@@ -106,20 +106,22 @@ if [ -n "$fault" ]; then
   sleep "${HIL_FAULT_AT:-10}"
   link_ports=(47210 47220)  # config/hil: the robot's and the station's link ports
   netem() {  # netem on lo for the link's datagrams only (a prio qdisc and a port filter)
-    tc qdisc add dev lo root handle 1: prio
-    tc qdisc add dev lo parent 1:3 handle 30: netem "$@"
+    tc qdisc add dev lo root handle 1: prio || return 1
+    tc qdisc add dev lo parent 1:3 handle 30: netem "$@" || return 1
     for port in "${link_ports[@]}"; do
-      tc filter add dev lo parent 1:0 protocol ip u32 match ip protocol 17 0xff match ip dport "$port" 0xffff flowid 1:3
+      tc filter add dev lo parent 1:0 protocol ip u32 match ip protocol 17 0xff match ip dport "$port" 0xffff \
+        flowid 1:3 || return 1
     done
   }
+  no_netem() { echo "hil-run.sh: cannot set up netem on lo (needs sch_prio, sch_netem, cls_u32)" >&2; exit 1; }
   echo "hil-run.sh: injecting $fault at $(date +%s.%N)" >> "$out/world.out"
   case $fault in
     kill-station) kill -KILL "$station" ;;
     kill-robot) kill -KILL "$robot" ;;
     kill-world) kill -KILL "$world" ;;
     emcy) kill -USR1 "$world" ;;
-    loss30) netem loss 30% ;;
-    delay100) netem delay 100ms ;;
+    loss30) netem loss 30% || no_netem ;;
+    delay100) netem delay 100ms || no_netem ;;
     *) echo "hil-run.sh: unknown fault '$fault'" >&2 ;;
   esac
   sleep "${HIL_FAULT_FOR:-10}"

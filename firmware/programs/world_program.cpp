@@ -3,8 +3,9 @@
 // the paper's experiments with the synthetic operator and the referee (the same ExperimentRig
 // `teleloco sim` builds), behind the real protocols: both arms served over the arm protocol, the
 // four drives on the CAN interface, the 3D mouse and the keyboard through uinput. It waits for the
-// controllers to take torque control, runs the experiment on its clock, writes metrics.json and
-// exits; the controllers are stopped by whoever started them (toolchain/hil-run.sh).
+// controllers to take torque control, runs the experiment on its clock, writes metrics.json, then
+// world.csv (the truth at 100 Hz) and the plots of teleloco sim, and exits; the controllers are
+// stopped by whoever started them (toolchain/hil-run.sh).
 
 #include <CLI/CLI.hpp>
 
@@ -95,6 +96,11 @@ class WorldEvents {
       last_leader_command_ = t;
     }
     if (follower_reflex_ < 0 && follower.counters().reflexes > 0) follower_reflex_ = t;
+    // Out of torque control by either way: a reflex, or its controller's TCP connection closed
+    // (a killed process's socket is closed by its kernel at once) — the arm then holds itself.
+    const bool torque = follower.mode() == armwire::ArmMode::kTorque;
+    if (follower_torque_ && !torque && follower_released_ < 0) follower_released_ = t;
+    follower_torque_ = follower_torque_ || torque;
     if (leader && leader_reflex_ < 0 && leader->counters().reflexes > 0) leader_reflex_ = t;
     std::uint64_t timeouts = 0, quick_stops = 0;
     bool turning = false;
@@ -111,6 +117,7 @@ class WorldEvents {
   nlohmann::json json() const {
     return {{"last_follower_command", last_follower_command_}, {"last_leader_command", last_leader_command_},
             {"follower_reflex", follower_reflex_},             {"leader_reflex", leader_reflex_},
+            {"follower_released", follower_released_},
             {"drive_heartbeat_timeout", heartbeat_timeout_},    {"drive_quick_stop", quick_stop_},
             {"emcy_raised", emcy_},                             {"wheels_stopped_after_emcy", wheels_stopped_}};
   }
@@ -118,7 +125,8 @@ class WorldEvents {
  private:
   std::uint64_t follower_fresh_ = 0, leader_fresh_ = 0;
   double last_follower_command_ = -1, last_leader_command_ = -1, follower_reflex_ = -1, leader_reflex_ = -1;
-  double heartbeat_timeout_ = -1, quick_stop_ = -1, emcy_ = -1, wheels_stopped_ = -1;
+  double heartbeat_timeout_ = -1, quick_stop_ = -1, emcy_ = -1, wheels_stopped_ = -1, follower_released_ = -1;
+  bool follower_torque_ = false;
 };
 
 /// The EMCY error code the world raises on SIGUSR1: an over-current (CiA 301's 0x2310).
@@ -328,6 +336,10 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
     writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
                  timed_out);
   }
+  // The ground truth at 100 Hz and the plots of teleloco sim from it, after the loop.
+  std::string problem = experiment.truthTrace().writeCsv(arguments.out + "/world.csv");
+  if (problem.empty()) problem = simrun::drawPlots(arguments.out, "world.csv", options.experiment, rig.layout(), false);
+  if (!problem.empty()) std::cerr << "teleloco world: plots not drawn: " << problem << '\n';
   if (timed_out) {
     std::cerr << "teleloco world: the controllers did not take the arms within " << config.connect_timeout
               << " s\n";

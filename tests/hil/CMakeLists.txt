@@ -19,8 +19,8 @@ teleloco_add_test(test_evdev_input_hil SOURCES test_evdev_input_hil.cpp
 # the arms lost up to half their commands and the wrists shook; docs/hil.md), each compared with
 # teleloco sim on the same trial.
 set(hil_run_variants
-  "target-selection\;mouse\;--target-seconds 5"
-  "target-selection\;arm\;--target-seconds 5"
+  "target-selection\;mouse\;--target-seconds 8"
+  "target-selection\;arm\;--target-seconds 8"
   "path-tracking\;arm\;--approach-scale 0.05 --path-turns 0.25"
   "path-tracking\;mouse\;--approach-scale 0.05 --path-turns 0.25")
 foreach(variant IN LISTS hil_run_variants)
@@ -33,9 +33,7 @@ foreach(variant IN LISTS hil_run_variants)
                    "HIL_WORLD_ARGS=${world_args}" HIL_TIMEOUT=500
                    bash ${PROJECT_SOURCE_DIR}/toolchain/hil-run.sh ${experiment} ${interface}
                    ${CMAKE_BINARY_DIR}/hil-run/${experiment}-${interface})
-  # Label hil-e2e, not hil: in the emulated guest these are not reliable yet (docs/hil.md, "End to
-  # end in the guest"); run them with toolchain/hil/run_hil_tests.sh -L hil-e2e.
-  set_tests_properties(${name} PROPERTIES LABELS hil-e2e RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+  set_tests_properties(${name} PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
 endforeach()
 
 # The robot and the station as two programs in two network namespaces joined by a veth pair, the
@@ -47,8 +45,5 @@ if(NOT TELELOCO_SANITIZE)
   add_test(NAME HostNetnsRun.path-tracking.arm
            COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco>
                    bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-run)
-  # Label hil-e2e: the host presets leave it out until it passes reliably (docs/hil.md); run it
-  # as root with: ctest --test-dir build/default -L hil-e2e -R HostNetns
-  set_tests_properties(HostNetnsRun.path-tracking.arm PROPERTIES LABELS hil-e2e RUN_SERIAL TRUE TIMEOUT 600
-                       SKIP_RETURN_CODE 77)
+  set_tests_properties(HostNetnsRun.path-tracking.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()

@@ -89,7 +89,7 @@ TEST_F(EvdevInputHil, SilenceIsJudgedOnTheProgramsClock) {
   ASSERT_EQ(mouse.activate(), Status::kOk) << mouse.error();
   hal::MouseState state;
   ASSERT_TRUE(eventually([&] {
-    device.report({120, 0, 0, 0, 0, 0}, false, false);
+    device.report({120, 0, 0, 0, 0, 0}, true, false);  // the translation group
     (void)mouse.read(state);
     return state.axes[0] == 120;
   }));

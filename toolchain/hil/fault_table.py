@@ -9,6 +9,7 @@ commands, their reflexes and the drives' reactions. Usage: fault_table.py DIR (D
 """
 import csv
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -57,11 +58,16 @@ def kill_robot(d):
     world = json.load(open(d / "metrics.json"))["events"]
     t0 = world["last_follower_command"]
     reflex = world["follower_reflex"] - t0 if world["follower_reflex"] >= 0 else None
+    released = world.get("follower_released", -1)
+    released = released - t0 if released >= 0 else None
     stop = world["drive_heartbeat_timeout"] - t0 if world["drive_heartbeat_timeout"] >= 0 else None
+    arm = (f"the arm's reflex after {ms(reflex)} without a command" if reflex is not None else
+           f"the arm out of torque control (its own gravity holding and damping) after {ms(released)}: "
+           "the dead controller's TCP connection closed before its 20 missed commands")
     return ["kill the robot (SIGKILL)",
             f"station: leader in gravity compensation after {ms(lost and lost['status_age'])} without a status",
             f"drives quick-stop themselves (heartbeat consumer) after {ms(stop)}",
-            f"the arm's reflex after {ms(reflex)} without a command"]
+            arm]
 
 
 def kill_world(d):
@@ -88,6 +94,9 @@ def emcy(d):
 
 def link_impairment(d, name):
     robot = rows(d / "robot.csv")
+    scale = json.load(open(d / "metrics.json")).get("time_scale", 1.0)
+    seconds = float(os.environ.get("HIL_FAULT_FOR", "10")) * scale
+    name = name.replace("FOR", f"{seconds:g} s")
     worst = min(r["link_success_rate"] for r in robot[100:]) if len(robot) > 100 else None
     rtt = max(r["link_round_trip"] for r in robot)
     states = sorted({int(r["link_state"]) for r in robot[100:]})
@@ -103,8 +112,8 @@ def main():
     root = Path(sys.argv[1])
     table = []
     for fault, fn in [("kill-station", kill_station), ("kill-robot", kill_robot), ("kill-world", kill_world),
-                      ("emcy", emcy), ("loss30", lambda d: link_impairment(d, "30 % loss on the link for 10 s")),
-                      ("delay100", lambda d: link_impairment(d, "100 ms more each way on the link for 10 s"))]:
+                      ("emcy", emcy), ("loss30", lambda d: link_impairment(d, "30 % loss on the link for FOR")),
+                      ("delay100", lambda d: link_impairment(d, "100 ms more each way on the link for FOR"))]:
         d = root / fault
         if not d.exists():
             continue

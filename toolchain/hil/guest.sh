@@ -29,7 +29,7 @@ memory=${HIL_MEMORY:-1024M}
 meta=${HIL_KERNEL:-linux-image-amd64}
 
 # Loaded in this order with their dependencies (modprobe --show-depends on the unpacked tree).
-modules=(virtio_pci 9pnet_virtio 9p can can-raw can-dev vcan uinput evdev sch_netem veth)
+modules=(virtio_pci 9pnet_virtio 9p can can-raw can-dev vcan uinput evdev sch_netem sch_prio cls_u32 veth)
 
 die() {
   echo "guest.sh: $*" >&2

@@ -11,9 +11,9 @@ if [ ! -f build/default/CTestTestfile.cmake ]; then
   exit 1
 fi
 # '^hil$': ctest's -L is a regular expression, and only this label is meant; no test is an error.
-# A -L of the caller's replaces it (e.g. -L hil-e2e: the end-to-end runs, minutes each).
+# A -L of the caller's replaces it. The end-to-end runs (HilRun.*, about 12 minutes in all) are in it.
 label=(-L '^hil$')
 for argument in "$@"; do [ "$argument" = -L ] && label=(); done
-export HIL_TIMEOUT=${HIL_TIMEOUT:-2400}
+export HIL_TIMEOUT=${HIL_TIMEOUT:-3000}
 exec bash toolchain/hil/guest.sh \
   ctest --test-dir build/default "${label[@]}" --no-tests=error --output-on-failure --timeout 300 "$@"
