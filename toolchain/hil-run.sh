@@ -25,7 +25,8 @@
 #                   OUTDIR is on the host over 9p, whose writes stall the whole guest
 #   HIL_FAULT       a fault to inject (toolchain/hil-faults.sh measures them): kill-station,
 #                   kill-robot, kill-world, emcy (the world raises an EMCY on a drive), loss30
-#                   (30 % loss on the link, netem), delay100 (100 ms more each way on the link)
+#                   (30 % loss on the link, netem), delay100 (100 ms of program time more each
+#                   way on the link: netem's real-time delay is 100 ms / HIL_TIME_SCALE)
 #   HIL_FAULT_AT    wall seconds after the experiment starts (default 10)
 #   HIL_FAULT_FOR   wall seconds the fault lasts and is watched before everything stops (default 10)
 # With a fault the run ends after HIL_FAULT_FOR; the verdict is then only that the survivors
@@ -121,7 +122,8 @@ if [ -n "$fault" ]; then
     kill-world) kill -KILL "$world" ;;
     emcy) kill -USR1 "$world" ;;
     loss30) netem loss 30% || no_netem ;;
-    delay100) netem delay 100ms || no_netem ;;
+    delay100) # 100 ms of the programs' time: netem's delay is real time, so divided by the scale
+      netem delay "$(python3 -c "print(round(100 / ${HIL_TIME_SCALE:-1}))")ms" || no_netem ;;
     *) echo "hil-run.sh: unknown fault '$fault'" >&2 ;;
   esac
   sleep "${HIL_FAULT_FOR:-10}"
