@@ -5,12 +5,13 @@
 
 namespace teleloco::simrun {
 
-TruthTrace::TruthTrace(double seconds) {
-  samples_.reserve(static_cast<std::size_t>(std::ceil(std::max(seconds, 0.0) * 100.0)) + 2);
+TruthTrace::TruthTrace(double seconds)
+    : limit_(static_cast<std::size_t>(std::ceil(std::max(seconds, 0.0) * 100.0)) + 2) {
+  samples_.reserve(limit_);
 }
 
 void TruthTrace::record(const TruthSample& sample) {
-  if (samples_.size() == samples_.capacity()) {
+  if (samples_.size() == limit_) {
     ++dropped_;
     return;
   }

@@ -32,6 +32,7 @@ class TruthTrace {
   std::string writeCsv(const std::string& path) const;
 
  private:
+  std::size_t limit_;  // reserved at construction: recording never grows the vector
   std::vector<TruthSample> samples_;
   std::uint64_t dropped_ = 0;
 };

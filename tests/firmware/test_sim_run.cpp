@@ -57,7 +57,12 @@ TEST(SimRun, TheTruthTraceFollowsTheRunAndDrawsThePlots) {
   const simrun::TruthTrace& trace = run.experiment().truthTrace();
   EXPECT_EQ(trace.dropped(), 0u);
   ASSERT_NEAR(double(trace.samples().size()), 500.0, 2.0);
-  EXPECT_EQ(simrun::TruthTrace(1.0).samples().capacity(), 102u);
+  {  // past its room (a second at 100 Hz, and 2 spare) a sample is counted, not kept
+    simrun::TruthTrace short_trace(1.0);
+    for (int k = 0; k < 105; ++k) short_trace.record({0.01 * k});
+    EXPECT_EQ(short_trace.samples().size(), 102u);
+    EXPECT_EQ(short_trace.dropped(), 3u);
+  }
   const std::string csv = options.out + "/world.csv";
   ASSERT_EQ(trace.writeCsv(csv), "");
   const std::string log = readFile(run.logPath());
