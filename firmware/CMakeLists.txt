@@ -15,11 +15,16 @@ target_include_directories(teleloco_executive PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_executive PUBLIC teleloco_hal teleloco_follower teleloco_interfaces
                       teleloco_hqp Threads::Threads PRIVATE teleloco_flags)
 
+# The loop's timing in JSON and text (after the loop only).
+add_library(teleloco_timing_report executive/timing_report.cpp)
+target_include_directories(teleloco_timing_report PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(teleloco_timing_report PUBLIC teleloco_hal nlohmann_json::nlohmann_json PRIVATE teleloco_flags)
+
 # The composition root of `teleloco sim` (a library, so that tests can drive it tick by tick).
 add_library(teleloco_sim_run sim/sim_experiment.cpp sim/truth_trace.cpp sim/experiment_rig.cpp sim/sim_run.cpp sim/sim_report.cpp)
 target_link_libraries(teleloco_sim_run PUBLIC teleloco_executive teleloco_sim_devices
                       teleloco_sim_operator teleloco_hal_linux teleloco_urdf teleloco_hqp_config
-                      nlohmann_json::nlohmann_json PRIVATE teleloco_flags)
+                      teleloco_timing_report nlohmann_json::nlohmann_json PRIVATE teleloco_flags)
 
 # The start-up configuration of the three deployed programs (robot, station, world) from YAML.
 add_library(teleloco_program_config programs/program_config.cpp)
@@ -34,10 +39,10 @@ target_link_libraries(teleloco_programs PUBLIC teleloco_program_config teleloco_
                       PRIVATE teleloco_sim_network teleloco_urdf teleloco_flags)
 
 add_executable(teleloco teleloco_main.cpp model_command.cpp hqp_command.cpp hqp_json.cpp
-               sim/sim_command.cpp)
+               sim/sim_command.cpp latency_command.cpp data_paths.cpp)
 target_link_libraries(teleloco PRIVATE teleloco_programs teleloco_cli_text teleloco_urdf teleloco_hqp teleloco_sim_run
-                      CLI11::CLI11 nlohmann_json::nlohmann_json teleloco_flags)
-# The model and stack the program uses when --urdf / --stack are not given: this source tree's.
-target_compile_definitions(teleloco PRIVATE
-  TELELOCO_DEFAULT_URDF="${PROJECT_SOURCE_DIR}/models/panda/panda.urdf"
-  TELELOCO_DEFAULT_STACK="${PROJECT_SOURCE_DIR}/config/follower_stack.yaml")
+                      teleloco_timing_report CLI11::CLI11 nlohmann_json::nlohmann_json teleloco_flags)
+# The shipped files when the command line names none: installed, <prefix>/share/teleloco; else
+# this source tree's (firmware/data_paths.h).
+target_compile_definitions(teleloco PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           TELELOCO_VERSION="${PROJECT_VERSION}")

@@ -16,6 +16,7 @@
 #include "control/model/model_builder.h"
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
+#include "firmware/data_paths.h"
 #include "firmware/json_writer.h"
 #include "firmware/line_output.h"
 #include "firmware/number_list.h"
@@ -26,7 +27,7 @@ namespace {
 constexpr std::string_view kPrefix = "teleloco model: ";
 
 struct ModelArguments {
-  std::string urdf = TELELOCO_DEFAULT_URDF;
+  std::string urdf = shippedFile("models/panda/panda.urdf");
   std::string root_link;
   std::string tip_link;
   std::string q;

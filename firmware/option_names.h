@@ -9,6 +9,7 @@
 
 #include "firmware/sim/sim_experiment.h"
 #include "firmware/teleop/teleop_settings.h"
+#include "hal/linux/realtime_setup.h"
 
 namespace teleloco::cli {
 
@@ -21,6 +22,11 @@ inline std::map<std::string, simrun::Experiment> experimentNames() {
 /// --interface
 inline std::map<std::string, exec::OperatorInterface> interfaceNames() {
   return {{"arm", exec::OperatorInterface::kArm}, {"mouse", exec::OperatorInterface::kMouse}};
+}
+
+/// --realtime (robot, station): overrides the file's realtime.policy.
+inline std::map<std::string, hal::RealtimePolicy> realtimePolicyNames() {
+  return {{"required", hal::RealtimePolicy::kRequired}, {"best-effort", hal::RealtimePolicy::kBestEffort}};
 }
 
 /// An on | off switch, e.g. --manipulability.

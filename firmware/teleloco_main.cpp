@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "firmware/hqp_command.h"
+#include "firmware/latency_command.h"
 #include "firmware/model_command.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/sim/sim_command.h"
@@ -15,10 +16,12 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"teleloco: reconfigurable tele-locomanipulation controller", "teleloco"};
+  app.set_version_flag("--version", "teleloco " TELELOCO_VERSION);
   app.require_subcommand(1);
   const std::array commands = {teleloco::cli::addModelCommand(app),
                                teleloco::cli::addHqpCommand(app),
                                teleloco::cli::addSimCommand(app),
+                               teleloco::cli::addLatencyCommand(app),
                                teleloco::cli::addRobotCommand(app),
                                teleloco::cli::addStationCommand(app),
                                teleloco::cli::addWorldCommand(app),

@@ -20,7 +20,7 @@ find_package(Threads REQUIRED)
 # GLOBAL: the uinput devices of sim_hal and the hil tests link it too.
 pkg_check_modules(LIBEVDEV REQUIRED IMPORTED_TARGET GLOBAL libevdev)
 add_library(teleloco_hal_linux linux/udp_arm.cpp linux/udp_link.cpp linux/cia402_base.cpp linux/socketcan.cpp
-            linux/udp_can.cpp linux/can_transports.cpp linux/evdev_device.cpp linux/evdev_input.cpp)
+            linux/udp_can.cpp linux/can_transports.cpp linux/evdev_device.cpp linux/evdev_input.cpp linux/realtime_setup.cpp)
 target_include_directories(teleloco_hal_linux PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_hal_linux PUBLIC teleloco_hal teleloco_wire teleloco_evdev_events
                       PkgConfig::LIBEVDEV Threads::Threads PRIVATE teleloco_flags)

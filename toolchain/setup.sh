@@ -12,6 +12,10 @@ host_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev
   libode-dev libevdev-dev gnuplot-nox
   liborocos-kdl-dev libkdl-parser-dev nlohmann-json3-dev
+  # cyclictest, printed beside `teleloco latency`
+  rt-tests
+  # callgrind: instructions per tick (tests/timing)
+  valgrind
   g++-aarch64-linux-gnu qemu-user-static
   # The HIL guest (toolchain/hil/guest.sh): qemu, its initramfs tools, and what the tests run
   # inside it (the guest runs the host's own binaries, can-utils' candump among them).

@@ -28,6 +28,9 @@ link:
   peer_port: 47220
   hold_ms: 20
   lost_ms: 200
+realtime:
+  policy: best-effort      # a development machine or the emulated guest: take what is granted
+  cpu: -1                  # three programs on few CPUs: none pinned
 time:
   time_scale: 1.0          # the HIL script may lower it (an emulated guest cannot keep 1 kHz)
 log: robot.csv

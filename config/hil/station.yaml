@@ -29,6 +29,9 @@ control:
   leader_impedance:
     # The leader stand's ergonomic posture (the world's leader_q0); the pivot is the tip there.
     nullspace_posture: [0.0, 0.2, 0.0, -2.2, 0.0, 2.4, 0.785]
+realtime:
+  policy: best-effort      # a development machine or the emulated guest: take what is granted
+  cpu: -1                  # three programs on few CPUs: none pinned
 time:
   time_scale: 1.0
 log: station.csv

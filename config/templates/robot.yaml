@@ -75,6 +75,13 @@ control:
   stale_timeout_ms: 50                  # [ms] 1–1000 — older device state is a fault
   overrun_limit: 5                      # [ticks] 0–1000 — late ticks in a row tolerated (late: > 1.5 ms since the last while the arm streamed on)
 
+realtime:                               # the control thread (docs/deployment.md)
+  policy: required                      # required | best-effort — required: refuse to start unless the kernel is PREEMPT_RT and SCHED_FIFO and memory locking are permitted (the systemd unit grants both)
+  priority: 80                          # [SCHED_FIFO priority] 1–99
+  cpu: -1                               # [CPU] -1–1023 — the control thread's CPU (-1: not pinned; on a tuned box e.g. 1 with isolcpus=1); the other threads move to the other CPUs
+  stack_kib: 512                        # [KiB] 16–4096 — the control thread's stack, pre-faulted
+  heap_mib: 64                          # [MiB] 0–4096 — heap pre-faulted and kept for the process
+
 time:
   time_scale: 1.0                       # [× real time] (0, 1] — 1 on a real robot; the same in the three files
 

@@ -12,14 +12,16 @@
 #include <string>
 
 #include "firmware/executive/frame_table.h"
+#include "firmware/executive/latency_histogram.h"
 #include "hal/clock.h"
 
 namespace teleloco::exec {
 
-/// The cyclic loop on absolute deadlines, for anything that has tick(), finished() and idle():
-/// tick, stop once finished() or after max_ticks, idle() (not timed), sleep on the injected clock
-/// to the next deadline. Returns the ticks run; `late` counts ticks that ran past their slot
-/// (real time only). One loop for the executive and for compositions of several (lockstep).
+/// The cyclic loop on absolute deadlines, for anything that has tick(), finished(), idle() and
+/// woke(lateness): tick, stop once finished() or after max_ticks, idle() (not timed), sleep on the
+/// injected clock to the next deadline, tell woke() how late the wake-up was. Returns the ticks
+/// run; `late` counts ticks that ran past their slot (real time only). One loop for the executive
+/// and for compositions of several (lockstep).
 template <class Ticker>
 std::uint64_t runOnDeadlines(hal::Clock& clock, hal::Nanoseconds period, std::uint64_t max_ticks, Ticker& ticker,
                              std::uint64_t& late) {
@@ -33,6 +35,7 @@ std::uint64_t runOnDeadlines(hal::Clock& clock, hal::Nanoseconds period, std::ui
     if (clock.now() > deadline) ++late;
     ticker.idle();
     clock.sleepUntil(deadline);
+    ticker.woke(clock.now() - deadline);
   }
   return ticks;
 }
@@ -71,9 +74,14 @@ class Executive {
       timing_[i].add(end - start, task.budget);
       start = end;
     }
-    tick_timing_.add(start - tick_start, period_);
+    loop_.execution.add(start - tick_start);
+    loop_.overruns += start - tick_start > period_;
     ++ticks_;
   }
+
+  /// The wake-up latency of the tick about to run (see LoopTiming::wake): the deadline loop
+  /// below records its own; a loop paced by something else records what it measured.
+  void recordWake(hal::Nanoseconds lateness) { loop_.wake.add(lateness); }
 
   /// Runs ticks on absolute deadlines until system.finished() or max_ticks. Returns the ticks run.
   std::uint64_t run(std::uint64_t max_ticks) {
@@ -82,12 +90,13 @@ class Executive {
       void tick() { e.tick(); }
       bool finished() const { return e.system_.finished(); }
       void idle() { e.system_.idle(); }
+      void woke(hal::Nanoseconds lateness) { e.recordWake(lateness); }
     } ticker{*this};
     return runOnDeadlines(clock_, period_, max_ticks, ticker, late_ticks_);
   }
 
   const std::array<TaskTiming, N>& timing() const { return timing_; }
-  const TaskTiming& tickTiming() const { return tick_timing_; }
+  const LoopTiming& loopTiming() const { return loop_; }
   const Table& table() const { return table_; }
   std::uint64_t ticks() const { return ticks_; }
   std::uint64_t lateTicks() const { return late_ticks_; }
@@ -99,7 +108,7 @@ class Executive {
   hal::Nanoseconds period_;
   Stopwatch stopwatch_;
   std::array<TaskTiming, N> timing_{};
-  TaskTiming tick_timing_{};
+  LoopTiming loop_{};
   std::uint64_t ticks_ = 0;
   std::uint64_t late_ticks_ = 0;
 };

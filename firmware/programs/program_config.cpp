@@ -68,6 +68,18 @@ void readTime(const YamlSection& root, TimeSettings& t) {
   time.number("time_scale", t.time_scale, Range::positive(1.0), "× real time");
 }
 
+/// The real-time set-up of a deployed controller (hal/linux/realtime_setup.h).
+void readRealtime(const YamlSection& root, hal::RealtimeSettings& rt) {
+  const YamlSection s = root.section("realtime", {"policy", "priority", "cpu", "stack_kib", "heap_mib"});
+  s.choice("policy", rt.policy,
+           {{"required", hal::RealtimePolicy::kRequired}, {"best-effort", hal::RealtimePolicy::kBestEffort}});
+  s.integer("priority", rt.priority, 1, 99, "(SCHED_FIFO)");
+  s.integer("cpu", rt.cpu, -1, 1023, "(-1: not pinned)");
+  std::int64_t kib = static_cast<std::int64_t>(rt.stack_bytes >> 10), mib = static_cast<std::int64_t>(rt.heap_bytes >> 20);
+  if (s.integer("stack_kib", kib, 16, 4096, "KiB")) rt.stack_bytes = static_cast<std::size_t>(kib) << 10;
+  if (s.integer("heap_mib", mib, 0, 4096, "MiB")) rt.heap_bytes = static_cast<std::size_t>(mib) << 20;
+}
+
 void readLog(const YamlSection& root, std::string& log) {
   if (!root.string("log", log)) return;
   if (log.front() == '/') root.fail("log", "must be relative: it is written under --out");
@@ -216,7 +228,7 @@ void readArmServer(const YamlSection& s, sim::ArmServerSettings& a) {
 RobotConfig parseRobotConfig(const std::string& yaml, const std::string& source, const std::string& folder) {
   const YamlReader r(source, folder);
   const YamlSection root(r, r.parse(yaml), "",
-                         {"model", "arm", "base", "link", "control", "time", "log", "duration_s"});
+                         {"model", "arm", "base", "link", "control", "realtime", "time", "log", "duration_s"});
   if (!root.present()) r.fail("", "empty: model.urdf, model.stack, arm, base and link are required");
   RobotConfig c;
   c.source = source;
@@ -337,6 +349,7 @@ RobotConfig parseRobotConfig(const std::string& yaml, const std::string& source,
   control.milliseconds("stale_timeout_ms", k.stale_timeout, Range::closed(1, 1000));
   control.integer("overrun_limit", k.overrun_limit, 0, 1000, "ticks");
 
+  readRealtime(root, c.realtime);
   readTime(root, c.time);
   readLog(root, c.log);
   readDuration(root, c.duration);
@@ -352,8 +365,8 @@ RobotConfig loadRobotConfig(const std::string& path) {
 StationConfig parseStationConfig(const std::string& yaml, const std::string& source, const std::string& folder) {
   const YamlReader r(source, folder);
   const YamlSection root(r, r.parse(yaml), "",
-                         {"model", "interface", "leader", "mouse", "keys", "link", "control", "time", "log",
-                          "status_line", "duration_s"});
+                         {"model", "interface", "leader", "mouse", "keys", "link", "control", "realtime", "time",
+                          "log", "status_line", "duration_s"});
   if (!root.present()) r.fail("", "empty: model.urdf, interface, keys and link are required");
   StationConfig c;
   c.source = source;
@@ -490,6 +503,7 @@ StationConfig parseStationConfig(const std::string& yaml, const std::string& sou
   control.number("scale", k.scale, Range::positive(10), "(follower motion per handle motion)");
   control.milliseconds("stale_timeout_ms", k.stale_timeout, Range::closed(1, 1000));
 
+  readRealtime(root, c.realtime);
   readTime(root, c.time);
   readLog(root, c.log);
   root.boolean("status_line", c.status_line);

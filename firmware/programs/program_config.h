@@ -16,6 +16,7 @@
 #include "firmware/teleop/teleop_settings.h"
 #include "hal/linux/cia402_base.h"
 #include "hal/linux/evdev_input.h"
+#include "hal/linux/realtime_setup.h"
 #include "hal/linux/udp_arm.h"
 #include "hal/linux/udp_link.h"
 #include "sim_hal/devices/arm_server.h"
@@ -41,6 +42,7 @@ struct RobotConfig {
   std::string can_interface = "vcan0";
   hal::Cia402BaseSettings base;  ///< the four drives
   hal::UdpLinkSettings link;     ///< the robot's end of the station link (name "robot link")
+  hal::RealtimeSettings realtime;///< SCHED_FIFO, memory locking, the CPU (docs/deployment.md)
   TimeSettings time;
   std::string log = "robot.csv"; ///< telemetry, relative to --out
   double duration = 0.0;         ///< [s] stop after this long; 0: until SIGINT / SIGTERM
@@ -59,6 +61,7 @@ struct StationConfig {
   /// re-engage after a loss (a machine without input devices, e.g. a CI host).
   bool keyboard = true;
   hal::UdpLinkSettings link;           ///< the station's end (name "station link")
+  hal::RealtimeSettings realtime;      ///< as the robot's
   TimeSettings time;
   std::string log = "station.csv";     ///< the station's status log, relative to --out
   bool status_line = true;             ///< a terminal status line for the operator

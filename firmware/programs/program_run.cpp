@@ -38,4 +38,18 @@ int runProgram(const char* program, const std::string& out, const std::function<
   }
 }
 
+hal::RealtimeReport prepareRealtime(const char* program, const hal::RealtimeSettings& settings) {
+  for (const std::string& missing : hal::checkRealtime(settings, hal::readRealtimeGrants())) {
+    std::cerr << "teleloco " << program << ": best-effort real time: " << missing << '\n';
+  }
+  hal::RealtimeReport report;
+  hal::lockMemory(settings, report);
+  return report;
+}
+
+void enterRealtimeLoop(const char* program, const hal::RealtimeSettings& settings, hal::RealtimeReport& report) {
+  hal::scheduleControlThread(settings, (std::string("tl-") + program).c_str(), report);
+  std::cerr << "teleloco " << program << ": " << report.describe(settings) << '\n';
+}
+
 }  // namespace teleloco::programs

@@ -11,6 +11,7 @@
 
 #include "control/model/model.h"
 #include "control/model/urdf_loader.h"
+#include "hal/linux/realtime_setup.h"
 
 namespace teleloco::programs {
 
@@ -23,7 +24,8 @@ int runProgram(const char* program, const std::string& out, const std::function<
                const std::function<int()>& run);
 
 /// The same for a program's usual start-up: `loadConfig` reads the file arguments.config, then
-/// the model its config.urdf names; an arguments.time_scale > 0 overrides the file's; `adjust`
+/// the model its config.urdf names; an arguments.time_scale > 0 overrides the file's, and so does
+/// an arguments.realtime that is set (programs that have one); `adjust`
 /// (may be null) reads or overrides what the program has besides; `run` gets all three.
 /// Arguments: the program's command line, with config, out and time_scale.
 template <class Arguments, class Config>
@@ -36,9 +38,21 @@ int runProgram(const char* program, const Arguments& arguments, Config (*loadCon
     config = loadConfig(arguments.config);
     model = loadUrdfModel(config.urdf);
     if (arguments.time_scale > 0.0) config.time.time_scale = arguments.time_scale;
+    if constexpr (requires { config.realtime.policy = *arguments.realtime; }) {
+      if (arguments.realtime) config.realtime.policy = *arguments.realtime;
+    }
     if (adjust) adjust(arguments, config, model);
   };
   return runProgram(program, arguments.out, load, [&] { return run(arguments, config, model); });
 }
+
+/// Before any device opens: the real-time check on this machine (hal::checkRealtime; throws
+/// with kRequired and something missing, prints each missing item with kBestEffort), then
+/// memory locked and pre-faulted (hal::lockMemory). Returns what it did so far.
+hal::RealtimeReport prepareRealtime(const char* program, const hal::RealtimeSettings& settings);
+
+/// Just before the loop, on its thread, once the other threads exist: hal::scheduleControlThread,
+/// the thread named "tl-<program>", and one line on stderr saying what the set-up got.
+void enterRealtimeLoop(const char* program, const hal::RealtimeSettings& settings, hal::RealtimeReport& report);
 
 }  // namespace teleloco::programs

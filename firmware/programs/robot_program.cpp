@@ -8,9 +8,12 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "control/model/model.h"
 #include "firmware/executive/executive.h"
+#include "firmware/executive/timing_report.h"
+#include "firmware/option_names.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
 #include "firmware/programs/program_run.h"
@@ -27,22 +30,30 @@ struct RobotArguments {
   std::string config;
   std::string out = ".";
   double time_scale = 0.0;  ///< overrides the file's when > 0
+  std::optional<hal::RealtimePolicy> realtime;  ///< overrides the file's realtime.policy
 };
 
 /// The end-of-run summary a HIL script reads (and a person, in the terminal).
-void writeSummary(const std::string& path, const exec::RobotSystem& robot, std::uint64_t ticks, std::uint64_t late,
-                  const hal::UdpArm& arm, const hal::Cia402Base& base, const hal::UdpRobotLink& link) {
-  std::ofstream out(path);
-  out << "{\n  \"ticks\": " << ticks << ",\n  \"unpaced_ticks\": " << late << ",\n  \"faults_seen\": " << robot.faultsSeen()
-      << ",\n  \"faults_at_end\": " << robot.faults() << ",\n  \"link_state_at_end\": " << int(robot.linkState())
-      << ",\n  \"dropped_records\": " << robot.droppedRecords()
-      << ",\n  \"arm_states_lost\": " << arm.counters().states_lost
-      << ",\n  \"base_fault\": " << int(base.fault()) << ",\n  \"link_received\": " << link.counters().received
-      << ",\n  \"link_round_trip_s\": " << link.quality().round_trip << "\n}\n";
+void writeSummary(const std::string& path, const exec::RobotSystem& robot, const exec::LoopTiming& timing,
+                  std::uint64_t ticks, std::uint64_t late, const hal::UdpArm& arm, const hal::Cia402Base& base,
+                  const hal::UdpRobotLink& link) {
+  const nlohmann::json summary = {{"ticks", ticks},
+                                  {"unpaced_ticks", late},
+                                  {"faults_seen", robot.faultsSeen()},
+                                  {"faults_at_end", robot.faults()},
+                                  {"link_state_at_end", int(robot.linkState())},
+                                  {"dropped_records", robot.droppedRecords()},
+                                  {"arm_states_lost", arm.counters().states_lost},
+                                  {"base_fault", int(base.fault())},
+                                  {"link_received", link.counters().received},
+                                  {"link_round_trip_s", link.quality().round_trip},
+                                  {"timing", exec::toJson(timing)}};
+  std::ofstream(path) << summary.dump(2) << '\n';
 }
 
 /// The devices and the loop, once the configuration and the model are read.
 int runRobotLoop(const RobotArguments& arguments, const programs::RobotConfig& config, const Model& model) {
+  hal::RealtimeReport realtime = programs::prepareRealtime("robot", config.realtime);
   hal::ScaledClock clock(config.time.time_scale);
   hal::UdpArm arm(config.arm, clock);
   const std::unique_ptr<can::Transport> bus = can::openTransport(config.can_interface);
@@ -58,13 +69,17 @@ int runRobotLoop(const RobotArguments& arguments, const programs::RobotConfig& c
   std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
   robot.start();
   writer.start();
+  programs::enterRealtimeLoop("robot", config.realtime, realtime);
   std::cerr << "teleloco robot: running\n";
   const programs::PacedRun run =
       programs::runPacedByArm(executive, arm, config.time.time_scale, [&] { return robot.finished(); });
   const std::uint64_t ticks = run.ticks;
   robot.stop();  // outputs safe first, then the files
   writer.stop();
-  writeSummary(arguments.out + "/robot-summary.json", robot, ticks, run.unpaced, arm, base, link);
+  writeSummary(arguments.out + "/robot-summary.json", robot, executive.loopTiming(), ticks, run.unpaced, arm, base,
+               link);
+  std::cerr << "teleloco robot: " << exec::summaryLine("wake-up latency", executive.loopTiming().wake) << "\n"
+            << "teleloco robot: " << exec::summaryLine("tick", executive.loopTiming().execution) << '\n';
   std::cerr << "teleloco robot: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
             << " ticks (" << run.unpaced << " without a fresh arm state), faults seen 0x" << std::hex << robot.faultsSeen()
             << std::dec << ", " << writer.written() << " log records\n";
@@ -91,6 +106,8 @@ Subcommand addRobotCommand(CLI::App& parent) {
   app->add_option("--out", arguments->out, "folder for the telemetry and the summary (created)")->capture_default_str();
   app->add_option("--time-scale", arguments->time_scale, "overrides time.time_scale (the same in all three programs)")
       ->check(CLI::Range(1e-3, 1.0));
+  app->add_option("--realtime", arguments->realtime, "required | best-effort: overrides realtime.policy")
+      ->transform(CLI::CheckedTransformer(realtimePolicyNames(), CLI::ignore_case));
   return {app, [arguments] { return runRobot(*arguments); }};
 }
 

@@ -17,6 +17,7 @@
 
 #include "control/model/model.h"
 #include "firmware/executive/executive.h"
+#include "firmware/executive/timing_report.h"
 #include "firmware/option_names.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/programs/program_config.h"
@@ -27,6 +28,7 @@
 #include "hal/linux/evdev_input.h"
 #include "hal/linux/latest_value.h"
 #include "hal/linux/realtime_clock.h"
+#include "hal/linux/thread_name.h"
 
 namespace teleloco::cli {
 namespace {
@@ -36,6 +38,7 @@ struct StationArguments {
   std::string out = ".";
   double time_scale = 0.0;  ///< overrides the file's when > 0
   std::optional<exec::OperatorInterface> interface;  ///< overrides the file's
+  std::optional<hal::RealtimePolicy> realtime;       ///< overrides the file's realtime.policy
 };
 
 /// What the status thread shows, copied out of the loop after every tick (lock-free).
@@ -84,11 +87,14 @@ struct StationTicker {
   }
   bool finished() const { return stop.finished(); }
   void idle() {}
+  void woke(hal::Nanoseconds lateness) { executive.recordWake(lateness); }
+  void recordWake(hal::Nanoseconds lateness) { executive.recordWake(lateness); }
 };
 
 /// Not real-time: every 100 ms a CSV line, every 200 ms the terminal line.
 void showStatus(hal::LatestValue<StationSnapshot>& published, const std::atomic<bool>& done, const std::string& log,
                 bool status_line) {
+  hal::nameThisThread("tl-status");
   std::ofstream csv(log);
   csv << "time,state,epoch,engage_pending,station_faults,robot_state,robot_epoch,robot_faults,robot_control_mode,"
          "hqp_status,round_trip,success_rate,status_age\n";
@@ -113,6 +119,7 @@ void showStatus(hal::LatestValue<StationSnapshot>& published, const std::atomic<
 
 /// The devices and the loop, once the configuration and the model are read.
 int runStationLoop(const StationArguments& arguments, const programs::StationConfig& config, const Model& model) {
+  hal::RealtimeReport realtime = programs::prepareRealtime("station", config.realtime);
   hal::ScaledClock clock(config.time.time_scale);
   const bool arm = config.control.interface == exec::OperatorInterface::kArm;
   std::unique_ptr<hal::UdpArm> leader;
@@ -136,6 +143,7 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
   std::atomic<bool> done{false};
   std::thread status(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
                      config.status_line);
+  programs::enterRealtimeLoop("station", config.realtime, realtime);
   StationTicker ticker{executive, station, link, clock, stop, published};
   std::uint64_t late = 0, ticks = 0;
   if (leader) {  // the leader arm paces the loop, as the follower paces the robot's
@@ -149,9 +157,14 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
   station.stop();  // the leader's output safe first, then the files
   done = true;
   status.join();
-  std::ofstream(arguments.out + "/station-summary.json")
-      << "{\n  \"ticks\": " << ticks << ",\n  \"late_ticks\": " << late << ",\n  \"faults_seen\": "
-      << station.faultsSeen() << ",\n  \"link_received\": " << link.counters().received << "\n}\n";
+  const nlohmann::json summary = {{"ticks", ticks},
+                                  {"late_ticks", late},
+                                  {"faults_seen", station.faultsSeen()},
+                                  {"link_received", link.counters().received},
+                                  {"timing", exec::toJson(executive.loopTiming())}};
+  std::ofstream(arguments.out + "/station-summary.json") << summary.dump(2) << '\n';
+  std::cerr << "teleloco station: " << exec::summaryLine("wake-up latency", executive.loopTiming().wake) << "\n"
+            << "teleloco station: " << exec::summaryLine("tick", executive.loopTiming().execution) << '\n';
   std::cerr << "teleloco station: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks
             << " ticks (" << late << " late), faults seen 0x" << std::hex << station.faultsSeen() << std::dec
             << '\n';
@@ -181,6 +194,8 @@ Subcommand addStationCommand(CLI::App& parent) {
       ->check(CLI::Range(1e-3, 1.0));
   app->add_option("--interface", arguments->interface, "arm | mouse: overrides the file's interface")
       ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
+  app->add_option("--realtime", arguments->realtime, "required | best-effort: overrides realtime.policy")
+      ->transform(CLI::CheckedTransformer(realtimePolicyNames(), CLI::ignore_case));
   return {app, [arguments] { return runStation(*arguments); }};
 }
 

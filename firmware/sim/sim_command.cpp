@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 
+#include "firmware/data_paths.h"
 #include "firmware/option_names.h"
 #include "firmware/sim/sim_report.h"
 #include "firmware/sim/sim_run.h"
@@ -51,8 +52,8 @@ Subcommand addSimCommand(CLI::App& parent) {
       "sim", "Run one of the paper's experiments in the lockstep ODE simulation");
   auto arguments = std::make_shared<SimArguments>();
   simrun::SimOptions& o = arguments->options;
-  o.urdf = TELELOCO_DEFAULT_URDF;
-  o.stack_config = TELELOCO_DEFAULT_STACK;
+  o.urdf = shippedFile("models/panda/panda.urdf");
+  o.stack_config = shippedFile("config/follower_stack.yaml");
   app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
       ->transform(CLI::CheckedTransformer(experimentNames(), CLI::ignore_case));
   app->add_option("--interface", o.interface, "arm | mouse")

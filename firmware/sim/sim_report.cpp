@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 
+#include "firmware/executive/timing_report.h"
+
 namespace teleloco::simrun {
 
 nlohmann::json experimentMetrics(const SimExperiment& experiment) {
@@ -67,11 +69,7 @@ std::string metricsJson(const SimRun& run, const SimSummary& summary) {
                                     {"budget_us", 1e-3 * double(exec.table()[i].budget)},
                                     {"overruns", t.overruns}};
   }
-  const exec::TaskTiming& tick = exec.tickTiming();
-  timing["tick"] = {{"runs", tick.runs},
-                    {"mean_us", tick.meanMicroseconds()},
-                    {"max_us", 1e-3 * double(tick.max)},
-                    {"p99_bound_us", tick.quantileBoundMicroseconds(0.99)}};
+  timing["tick"] = exec::toJson(exec.loopTiming());
   j["timing"] = timing;
   return j.dump(2);
 }
@@ -101,8 +99,8 @@ void printSummary(std::ostream& out, const SimRun& run, const SimSummary& summar
                 summary.wall_seconds > 0 ? summary.sim_seconds / summary.wall_seconds : 0.0);
   row("simulated", buffer);
   std::snprintf(buffer, sizeof buffer, "mean %.1f us, max %.1f us",
-                run.executive().tickTiming().meanMicroseconds(),
-                1e-3 * double(run.executive().tickTiming().max));
+                run.executive().loopTiming().execution.meanMicroseconds(),
+                run.executive().loopTiming().execution.maxMicroseconds());
   row("executive tick", buffer);
   row("faults", std::to_string(run.robot().faultsSeen()));
   row("outputs", o.out + "/{log.csv, metrics.json, *.png}");

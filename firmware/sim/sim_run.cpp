@@ -96,9 +96,13 @@ void SimRun::start() {
     throw StartupError(e.what(), kExitBadInput);
   }
   writer_->start();
+  restartPacing();
+  started_ = true;
+}
+
+void SimRun::restartPacing() {
   if (paced_clock_) paced_clock_->anchor();
   wall_start_ = std::chrono::steady_clock::now();
-  started_ = true;
 }
 
 SimSummary SimRun::runToEnd() {

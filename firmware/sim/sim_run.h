@@ -69,6 +69,9 @@ class SimRun {
 
   /// Starts the devices, the controllers and the log writer.
   void start();
+  /// Paced to the wall clock: the first deadline is now (after set-up between start() and the
+  /// loop, e.g. the real-time set-up, which would otherwise make the first ticks late).
+  void restartPacing();
   /// Runs to the end (the referee is done, or the time limit), stops and flushes the log.
   SimSummary runToEnd();
 
@@ -83,6 +86,7 @@ class SimRun {
   const RobotExecutive& executive() const { return *robot_executive_; }
   RobotExecutive& executive() { return *robot_executive_; }
   const StationExecutive& stationExecutive() const { return *station_executive_; }
+  StationExecutive& stationExecutive() { return *station_executive_; }
   sim::LoopbackLink& link() { return *link_; }
 
   /// One tick of both sides, in lockstep: the station's, then the robot's (the link between
@@ -93,6 +97,12 @@ class SimRun {
   }
   bool finished() const { return robot_->finished(); }
   void idle() { robot_->idle(); }
+  /// Paced to the wall clock, the lateness that counts is the wall clock's.
+  void woke(hal::Nanoseconds lateness) {
+    if (paced_clock_) lateness = paced_clock_->wallLateness();
+    station_executive_->recordWake(lateness);
+    robot_executive_->recordWake(lateness);
+  }
   /// The executive's clock: the lockstep clock, or the paced one with options.realtime.
   hal::Clock& clock() { return *executive_clock_; }
   std::string logPath() const { return options_.out + "/log.csv"; }

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "hal/linux/thread_name.h"
+
 namespace teleloco::exec {
 namespace {
 
@@ -81,6 +83,7 @@ CsvLogWriter::~CsvLogWriter() { stop(); }
 void CsvLogWriter::start() {
   running_ = true;
   thread_ = std::thread([this] {
+    hal::nameThisThread("tl-csv-writer");
     while (running_.load()) {
       drain();
       std::this_thread::sleep_for(std::chrono::milliseconds(1));

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "hal/linux/realtime_clock.h"
+#include "hal/linux/thread_name.h"
 
 namespace teleloco::hal {
 namespace {
@@ -29,7 +30,10 @@ void EvdevInputThread::openDevice() {
 
 void EvdevInputThread::startThread() {
   stop_ = false;
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] {
+    nameThisThread("tl-evdev");
+    run();
+  });
 }
 
 void EvdevInputThread::stopThread() {

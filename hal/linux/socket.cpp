@@ -5,6 +5,7 @@
 #include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -159,6 +160,38 @@ long receiveDatagram(int fd, wire::Bytes buffer, sockaddr_in* from) {
                             reinterpret_cast<sockaddr*>(from), from ? &size : nullptr);
   if (n >= 0) return n;
   return errno == EWOULDBLOCK ? -EAGAIN : -errno;
+}
+
+void enableArrivalStamps(int fd) {
+  const int on = 1;
+  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0) fail("setsockopt SO_TIMESTAMPNS", errno);
+}
+
+long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arrival) {
+  iovec data{buffer.data(), buffer.size()};
+  alignas(cmsghdr) unsigned char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr message{};
+  message.msg_iov = &data;
+  message.msg_iovlen = 1;
+  message.msg_control = control;
+  message.msg_controllen = sizeof control;
+  const long n = ::recvmsg(fd, &message, MSG_TRUNC | MSG_DONTWAIT);
+  if (n < 0) return errno == EWOULDBLOCK ? -EAGAIN : -errno;
+  arrival = 0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec t;
+      std::memcpy(&t, CMSG_DATA(c), sizeof t);  // CMSG_DATA need not be aligned for timespec
+      arrival = hal::Nanoseconds(t.tv_sec) * hal::kSecond + t.tv_nsec;
+    }
+  }
+  return n;
+}
+
+hal::Nanoseconds realtimeNow() {
+  timespec t;
+  ::clock_gettime(CLOCK_REALTIME, &t);
+  return hal::Nanoseconds(t.tv_sec) * hal::kSecond + t.tv_nsec;
 }
 
 int sendDatagram(int fd, wire::ConstBytes data, const sockaddr_in& to) {

@@ -86,6 +86,7 @@ Status UdpArm::configure() {
   const char* step = "open the UDP socket";
   try {
     udp_ = net::openUdp(net::endpoint(settings_.local_address, settings_.local_udp_port));
+    net::enableArrivalStamps(udp_.get());
     step = "connect";
     const sockaddr_in arm = net::endpoint(settings_.address, settings_.port);
     tcp_ = net::connectTcp(arm, settings_.connect_timeout);
@@ -214,7 +215,8 @@ void UdpArm::recordIds(std::uint64_t id) {
 
 void UdpArm::drainStates() {
   for (int i = 0; i < kMaxDrainPerTick; ++i) {
-    const long n = net::receiveDatagram(udp_.get(), receive_buffer_);
+    Nanoseconds arrival = 0;
+    const long n = net::receiveStampedDatagram(udp_.get(), receive_buffer_, arrival);
     if (n == -EAGAIN) return;
     if (n < 0) {
       ++counters_.receive_errors;
@@ -239,6 +241,7 @@ void UdpArm::drainStates() {
     newest_ = message;
     have_state_ = true;
     last_arrival_ = clock_.now();
+    newest_arrival_realtime_ = arrival;
     ++counters_.states_accepted;
   }
 }

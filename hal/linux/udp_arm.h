@@ -82,6 +82,10 @@ class UdpArm final : public LifecycleDevice<Arm> {
   double stateRate() const { return received_ids_.rate(); }
   /// The newest state as the arm sent it.
   const armwire::StateMessage& armState() const { return newest_; }
+  /// When the newest state reached this computer's socket, as the kernel stamped it [ns,
+  /// CLOCK_REALTIME; net::realtimeNow()]; 0 before the first. A loop paced by the arm measures
+  /// its wake-up latency against it.
+  Nanoseconds newestArrivalRealtime() const { return newest_arrival_realtime_; }
 
  private:
   void disconnect();
@@ -102,6 +106,7 @@ class UdpArm final : public LifecycleDevice<Arm> {
   bool have_state_ = false;
   std::uint64_t last_answered_ = 0;  // the echo of the last command sent
   Nanoseconds last_arrival_ = 0;
+  Nanoseconds newest_arrival_realtime_ = 0;
   bool link_lost_ = false;
 
   wire::SuccessWindow received_ids_;  // of the last 100 ids, which arrived

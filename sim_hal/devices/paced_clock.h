@@ -23,12 +23,16 @@ class PacedClock final : public hal::Clock {
   void sleepUntil(hal::Nanoseconds deadline) override {
     simulation_.sleepUntil(deadline);
     wall_.sleepUntil(wall_origin_ + deadline);
+    wall_lateness_ = wall_.now() - (wall_origin_ + deadline);
   }
+  /// How late the last wake-up was on the wall clock (now() cannot tell: it is the simulation's).
+  hal::Nanoseconds wallLateness() const { return wall_lateness_; }
 
  private:
   hal::Clock& simulation_;
   hal::Clock& wall_;
   hal::Nanoseconds wall_origin_;
+  hal::Nanoseconds wall_lateness_ = 0;
 };
 
 }  // namespace teleloco::sim

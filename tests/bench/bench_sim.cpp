@@ -36,12 +36,12 @@ void simulate(benchmark::State& state, simrun::Experiment experiment, exec::Oper
     run.start();
     const simrun::SimSummary s = run.runToEnd();
     const auto& timing = run.executive().timing();
-    const exec::TaskTiming& tick = run.executive().tickTiming();
+    const exec::LatencyHistogram& tick = run.executive().loopTiming().execution;
     const double rtf = s.sim_seconds / s.wall_seconds;
     state.counters["real_time_factor"] = rtf;
     state.counters["tick_mean_us"] = tick.meanMicroseconds();
     rows().push_back({std::string(simrun::toString(experiment)) + " / " + simrun::toString(interface),
-                      rtf, tick.meanMicroseconds(), 1e-3 * double(tick.max),
+                      rtf, tick.meanMicroseconds(), tick.maxMicroseconds(),
                       timing[3].meanMicroseconds(), run.stationExecutive().timing()[2].meanMicroseconds()});
   }
 }

@@ -18,6 +18,11 @@ teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp t
 teleloco_add_test(test_sim_run SOURCES test_sim_run.cpp
   LIBS teleloco_sim_run nlohmann_json::nlohmann_json)
 
+# Zero page faults in the ticks' steady state, with the deployed programs' real-time set-up. Alone:
+# it locks its memory and runs on SCHED_FIFO.
+teleloco_add_test(test_page_faults SOURCES test_page_faults.cpp
+  LIBS teleloco_sim_run nlohmann_json::nlohmann_json PROPERTIES RUN_SERIAL TRUE)
+
 # The start-up configuration of the three deployed programs (config/hil, config/templates).
 teleloco_add_test(test_program_config SOURCES test_program_config.cpp test_program_config_errors.cpp
   LIBS teleloco_program_config teleloco_urdf)

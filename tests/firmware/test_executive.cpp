@@ -15,10 +15,11 @@ class ManualClock final : public hal::Clock {
  public:
   hal::Nanoseconds now() const override { return now_; }
   void sleepUntil(hal::Nanoseconds deadline) override {
-    if (deadline > now_) now_ = deadline;
+    if (deadline > now_) now_ = deadline + oversleep;
     ++sleeps;
   }
   hal::Nanoseconds now_ = 0;
+  hal::Nanoseconds oversleep = 0;  ///< how late each wake-up is
   int sleeps = 0;
 };
 
@@ -79,8 +80,42 @@ TEST(Executive, CountsExecutionTimeAndOverrunsPerTask) {
   EXPECT_EQ(b.overruns, 2u);      // 30 µs against 20 µs
   EXPECT_DOUBLE_EQ(b.meanMicroseconds(), 30.0);
   EXPECT_EQ(b.histogram[5], 2u);  // in [20, 50) µs
-  EXPECT_EQ(executive.tickTiming().runs, 8u);
-  EXPECT_EQ(executive.tickTiming().max, 31'000);
+  const LoopTiming& loop = executive.loopTiming();
+  EXPECT_EQ(loop.execution.count(), 8u);
+  EXPECT_EQ(loop.execution.max(), 31'000);
+  EXPECT_EQ(loop.execution.bucket(1), 6u);   // a alone: 1 µs
+  EXPECT_EQ(loop.execution.bucket(31), 2u);  // a and b
+  EXPECT_EQ(loop.overruns, 0u);              // 31 µs of a 1 ms period
+}
+
+TEST(Executive, MeasuresEveryWakeUpAgainstItsDeadline) {
+  ManualClock clock;
+  clock.oversleep = 7'400;
+  Recorder system;
+  system.cost_b = 0;
+  Executive<Recorder, 3> executive(clock, system, kTable, hal::kMillisecond, &fakeStopwatch);
+  executive.run(10);
+  const LatencyHistogram& wake = executive.loopTiming().wake;
+  EXPECT_EQ(wake.count(), 10u);  // a wake-up after each tick's sleep
+  EXPECT_EQ(wake.bucket(7), 10u);
+  EXPECT_EQ(wake.max(), 7'400);
+  EXPECT_EQ(wake.quantile(0.5), 8'000);  // the bucket's upper edge: a bound
+}
+
+TEST(LatencyHistogram, QuantilesAreBucketEdgesAndTheTailGoesToOverflows) {
+  LatencyHistogram h;
+  for (int k = 0; k < 990; ++k) h.add(2'500);  // 2.5 µs
+  for (int k = 0; k < 9; ++k) h.add(40'000);   // 40 µs
+  h.add(3 * hal::kMillisecond);                // past the last bucket
+  h.add(-5);                                   // early: 0
+  EXPECT_EQ(h.count(), 1001u);
+  EXPECT_EQ(h.overflows(), 1u);
+  EXPECT_EQ(h.bucket(0), 1u);
+  EXPECT_EQ(h.quantile(0.5), 3'000);
+  EXPECT_EQ(h.quantile(0.99), 3'000);     // 991 of 1001 at or below 3 µs
+  EXPECT_EQ(h.quantile(0.999), 41'000);
+  EXPECT_EQ(h.quantile(1.0), 3 * hal::kMillisecond);  // among the overflows: the maximum
+  EXPECT_EQ(LatencyHistogram().quantile(0.5), 0);
 }
 
 TEST(Executive, StopsWhenTheSystemIsFinished) {

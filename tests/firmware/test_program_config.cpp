@@ -42,6 +42,8 @@ TEST(ProgramConfig, TheHilRobotFile) {
   EXPECT_EQ(c.link.peer_port, 47220);
   EXPECT_EQ(c.control.link.hold, 20 * kMs);
   EXPECT_EQ(c.control.link.lost, 200 * kMs);
+  EXPECT_EQ(c.realtime.policy, hal::RealtimePolicy::kBestEffort);  // a development machine
+  EXPECT_EQ(c.realtime.cpu, -1);
   EXPECT_EQ(c.time.time_scale, 1.0);
   EXPECT_EQ(c.log, "robot.csv");
   EXPECT_EQ(c.duration, 0.0);
@@ -160,6 +162,15 @@ void expectDefaults(const hal::UdpLinkSettings& l, const exec::LinkTimeouts& t) 
   EXPECT_EQ(t.lost, dt.lost);
 }
 
+void expectDefaults(const hal::RealtimeSettings& r) {
+  const hal::RealtimeSettings d;
+  EXPECT_EQ(r.policy, d.policy);
+  EXPECT_EQ(r.priority, d.priority);
+  EXPECT_EQ(r.cpu, d.cpu);
+  EXPECT_EQ(r.stack_bytes, d.stack_bytes);
+  EXPECT_EQ(r.heap_bytes, d.heap_bytes);
+}
+
 void expectDefaults(const hal::EvdevInputSettings& in) {
   const hal::EvdevInputSettings d;
   EXPECT_EQ(in.grab, d.grab);
@@ -215,6 +226,7 @@ TEST(ProgramConfig, TheRobotTemplateLoadsWithTheDefaults) {
   EXPECT_EQ(k.base_start, dk.base_start);
   EXPECT_EQ(k.stale_timeout, dk.stale_timeout);
   EXPECT_EQ(k.overrun_limit, dk.overrun_limit);
+  expectDefaults(c.realtime);
   EXPECT_EQ(c.time.time_scale, d.time.time_scale);
   EXPECT_EQ(c.log, d.log);
   EXPECT_EQ(c.duration, d.duration);
@@ -256,6 +268,7 @@ TEST(ProgramConfig, TheStationTemplateLoadsWithTheDefaults) {
   EXPECT_EQ(k.alignment, dk.alignment);
   EXPECT_EQ(k.scale, dk.scale);
   EXPECT_EQ(k.stale_timeout, dk.stale_timeout);
+  expectDefaults(c.realtime);
   EXPECT_EQ(c.time.time_scale, d.time.time_scale);
   EXPECT_EQ(c.log, d.log);
   EXPECT_EQ(c.status_line, d.status_line);
@@ -313,6 +326,8 @@ TEST(ProgramConfig, OptionalKeysSetTheirFields) {
   std::string text = readText(kHil + "/robot.yaml");
   replaceOnce(text, "cycle_ms: 5", "cycle_ms: 2.5\n  heartbeat_timeout_ms: 0x96");
   replaceOnce(text, "mode: profile_velocity", "mode: cyclic_sync_velocity");
+  replaceOnce(text, "policy: best-effort", "policy: required\n  priority: 95\n  stack_kib: 1024\n  heap_mib: 16");
+  replaceOnce(text, "cpu: -1", "cpu: 1");
   const RobotConfig c = parseRobotConfig(text + extra, "robot.yaml", kHil);
   EXPECT_EQ(c.base.cycle, 2'500'000);
   EXPECT_EQ(c.base.mode, canopen::kModeCyclicSynchronousVelocity);
@@ -328,6 +343,11 @@ TEST(ProgramConfig, OptionalKeysSetTheirFields) {
   EXPECT_EQ(c.control.base_start, Vec3(1.5, -2.0, 0.5));
   EXPECT_EQ(c.control.stale_timeout, 30 * kMs);
   EXPECT_EQ(c.control.overrun_limit, 0);
+  EXPECT_EQ(c.realtime.policy, hal::RealtimePolicy::kRequired);
+  EXPECT_EQ(c.realtime.priority, 95);
+  EXPECT_EQ(c.realtime.cpu, 1);
+  EXPECT_EQ(c.realtime.stack_bytes, 1024u << 10);
+  EXPECT_EQ(c.realtime.heap_bytes, 16u << 20);
 
   // The mouse interface needs neither the leader's address nor its posture; an explicit pivot.
   std::string station = readText(kHil + "/station.yaml");

@@ -38,6 +38,8 @@ bool UdpArmOverNetem::namespace_ok_ = false;
 TEST_F(UdpArmOverNetem, TheLinkRunsThroughDelayAndLossAndSeesThem) {
   ArmRigOptions options;
   options.server.lost_command_limit = 500;  // the guest stalls for tens of milliseconds
+  // netem's loss also drops TCP: a lost SYN or SYN-ACK (4 % of runs at 2 %) is resent after 1 s.
+  options.client_timeout = 7 * hal::kSecond;
   ActiveArm a(options);
   hal::Nanoseconds worst_one_way = 0, best_one_way = hal::kSecond;
   const ClientRun run = a.client.run(2000, [&](const hal::ArmState& state) {

@@ -22,7 +22,9 @@ sim::WorldSettings followerOnly() {
 }  // namespace
 
 ArmRig::ArmRig(const Model& model, const ArmRigOptions& options)
-    : world_(model, followerOnly()), plant_(world_, model, sim::ArmSide::kFollower) {
+    : world_(model, followerOnly()),
+      plant_(world_, model, sim::ArmSide::kFollower),
+      client_timeout_(options.client_timeout) {
   sim::ArmServerSettings server = options.server;
   server.port = 0;
   server.udp_port = 0;
@@ -48,6 +50,7 @@ hal::UdpArmSettings ArmRig::clientSettings() const {
   s.address = "127.0.0.1";
   s.local_address = "127.0.0.1";
   s.port = server_->tcpPort();
+  s.connect_timeout = s.request_timeout = client_timeout_;
   if (relay_) {
     s.announce_udp_port = relay_->portB();
     s.arm_udp_port = relay_->portA();

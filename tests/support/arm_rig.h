@@ -26,6 +26,9 @@ struct ArmRigOptions {
   sim::ArmServerSettings server{};  ///< its ports are made ephemeral
   bool relay = false;               ///< put the relay between the two ends
   sim::RelaySettings relay_settings{};  ///< a_to_b: commands, b_to_a: states; ports are set by the rig
+  /// The client's TCP connect and request timeouts; a link that loses packets needs more than
+  /// TCP's 1 s SYN retransmission (then 2 s more) to connect every time.
+  hal::Nanoseconds client_timeout = hal::kSecond;
 };
 
 /// What the server thread publishes every cycle.
@@ -66,6 +69,7 @@ class ArmRig {
   std::unique_ptr<sim::UdpImpairmentRelay> relay_;
   ArmServerView view_;
   std::atomic<bool> stop_{false};
+  hal::Nanoseconds client_timeout_;
   std::thread thread_;
 };
 

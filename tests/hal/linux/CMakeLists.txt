@@ -16,3 +16,5 @@ teleloco_add_test(test_udp_can SOURCES test_udp_can.cpp LIBS teleloco_hal_linux)
 teleloco_add_test(test_can_transports SOURCES test_can_transports.cpp LIBS teleloco_hal_linux)
 teleloco_add_test(test_cia402_base_udp SOURCES test_cia402_base_udp.cpp
                   LIBS teleloco_hal_linux teleloco_sim_devices)
+# The real-time set-up; enterRealtime runs in forked children.
+teleloco_add_test(test_realtime_setup SOURCES test_realtime_setup.cpp LIBS teleloco_hal_linux)

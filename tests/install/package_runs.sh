@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The Debian package, built from this build folder, unpacked into a fresh prefix (as dpkg would
+# put it, without touching the machine's /usr): its teleloco answers --version, a short
+# `teleloco sim` runs from there on the package's own model and stack, and the files a deployment
+# needs are where docs/deployment.md says. Usage: package_runs.sh BUILD_DIR
+set -euo pipefail
+build=$1
+work=$(mktemp -d /tmp/teleloco-package.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+
+(cd "$build" && cpack -G DEB -B "$work/cpack" > "$work/cpack.log") || { cat "$work/cpack.log"; exit 1; }
+deb=$(ls "$work"/cpack/teleloco_*.deb)
+echo "package: $(basename "$deb"), $(du -k "$deb" | cut -f1) KiB"
+dpkg-deb --field "$deb" Package Version Architecture Depends
+root="$work/root"
+dpkg-deb -x "$deb" "$root"
+
+for f in usr/bin/teleloco usr/share/teleloco/models/panda/panda.urdf usr/share/teleloco/config/follower_stack.yaml \
+         usr/share/teleloco/config/templates/robot.yaml usr/share/teleloco/config/templates/station.yaml \
+         usr/share/teleloco/config/hil/world.yaml usr/lib/systemd/system/teleloco-robot.service \
+         usr/lib/systemd/system/teleloco-station.service usr/share/doc/teleloco/deployment.md; do
+  [ -e "$root/$f" ] || { echo "package_runs.sh: $f is not in the package"; exit 1; }
+done
+dpkg-deb --field "$deb" Depends | grep -q libode || { echo "package_runs.sh: Depends does not name libode"; exit 1; }
+
+version=$("$root/usr/bin/teleloco" --version)
+echo "$version"
+[[ $version == "teleloco "* ]] || { echo "package_runs.sh: --version printed '$version'"; exit 1; }
+
+# From a folder outside the source tree, so nothing but the package can be found.
+cd "$work"
+"$root/usr/bin/teleloco" sim --experiment target-selection --interface mouse --time-limit 3 --out "$work/out" \
+  --no-plots > "$work/sim.log" || { cat "$work/sim.log"; exit 1; }
+# Its defaults are the package's model and stack, not the source tree's.
+"$root/usr/bin/teleloco" sim --help | grep -q "$root/usr/share/teleloco/models/panda/panda.urdf" ||
+  { echo "package_runs.sh: the default model is not the package's"; "$root/usr/bin/teleloco" sim --help; exit 1; }
+[ -s "$work/out/log.csv" ] || { echo "package_runs.sh: no log.csv"; exit 1; }
+echo "package_runs.sh: the package's teleloco ran teleloco sim from $root"
