@@ -78,12 +78,9 @@ CyclictestRun runCyclictest(const LatencyArguments& a) {
 
 void printSideBySide(const exec::LatencyHistogram& ours, const CyclictestRun& theirs) {
   auto cell = [](const exec::LatencyHistogram& h, double q) {
+    if (q >= 0) return exec::quantileText(h, q);
     char text[32];
-    if (q < 0) {
-      std::snprintf(text, sizeof text, "%.1f", h.maxMicroseconds());
-    } else {
-      std::snprintf(text, sizeof text, "<= %.0f", h.quantileMicroseconds(q));
-    }
+    std::snprintf(text, sizeof text, "%.1f us", h.maxMicroseconds());
     return std::string(text);
   };
   std::printf("\nwake-up latency [us]   %-16s %-16s\n", "teleloco loop", theirs.ran ? "cyclictest" : "");

@@ -7,8 +7,16 @@ set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 
 # Headers of header-only and multiarch packages live in /usr/include; libraries in
-# /usr/lib/aarch64-linux-gnu. Never pick up host programs' libraries.
-set(CMAKE_FIND_ROOT_PATH /usr/aarch64-linux-gnu /)
+# /usr/lib/aarch64-linux-gnu; the packages that are not Multi-Arch: same (yaml-cpp, ODE) in the
+# sysroot toolchain/arm64-sysroot.sh unpacks. Never pick up host programs' libraries.
+set(TELELOCO_ARM64_SYSROOT "$ENV{TELELOCO_ARM64_SYSROOT}")
+if(NOT TELELOCO_ARM64_SYSROOT)
+  set(TELELOCO_ARM64_SYSROOT /opt/teleloco-arm64)
+endif()
+set(CMAKE_FIND_ROOT_PATH /usr/aarch64-linux-gnu ${TELELOCO_ARM64_SYSROOT} /)
+# pkg-config (ODE, libevdev): the sysroot's .pc files and the multiarch ones, never the host's.
+set(ENV{PKG_CONFIG_LIBDIR}
+    "${TELELOCO_ARM64_SYSROOT}/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig")
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
 set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)

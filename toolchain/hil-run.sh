@@ -19,6 +19,9 @@
 #                   emulated guest that cannot keep 1 kHz
 #   HIL_SEED        the synthetic operator's seed (default 1)
 #   HIL_WORLD_ARGS  more options for teleloco world (e.g. "--time-limit 30")
+#   HIL_REALTIME    required | best-effort: the robot's and the station's realtime.policy (default:
+#                   the files', best-effort); with required the run also fails unless both say they
+#                   got SCHED_FIFO and locked memory (the PREEMPT_RT guest, docs/deployment.md)
 #   HIL_TIMEOUT     wall seconds before the run is abandoned (default 1800)
 #   HIL_WORKDIR     where the programs write while they run (default: a new folder in $TMPDIR or
 #                   /tmp); copied to OUTDIR at the end. In the qemu guest /tmp is a tmpfs, while
@@ -50,6 +53,8 @@ config=${HIL_CONFIG:-$repo/config/hil}
 timeout_s=${HIL_TIMEOUT:-1800}
 scale=()
 [ -n "${HIL_TIME_SCALE:-}" ] && scale=(--time-scale "$HIL_TIME_SCALE")
+realtime=()
+[ -n "${HIL_REALTIME:-}" ] && realtime=(--realtime "$HIL_REALTIME")
 if grep -q 'can_interface: *vcan0' "$config/robot.yaml" && ! ip link show vcan0 > /dev/null 2>&1; then
   echo "hil-run.sh: no vcan0 (as root: modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0)" >&2
   [ -n "${HIL_GUEST:-}" ] && exit 1
@@ -92,11 +97,11 @@ for _ in $(seq 1 200); do
   kill -0 "$world" 2> /dev/null || break
   sleep 0.1
 done
-"$teleloco" robot --config "$config/robot.yaml" --out "$out" "${scale[@]}" > "$out/robot.out" 2>&1 &
+"$teleloco" robot --config "$config/robot.yaml" --out "$out" "${scale[@]}" "${realtime[@]}" > "$out/robot.out" 2>&1 &
 robot=$!
 pids+=("$robot")
 "$teleloco" station --config "$config/station.yaml" --interface "$interface" --out "$out" "${scale[@]}" \
-  > "$out/station.out" 2>&1 &
+  "${realtime[@]}" > "$out/station.out" 2>&1 &
 station=$!
 pids+=("$station")
 
@@ -168,7 +173,7 @@ fi
   --out "$out/sim" ${HIL_WORLD_ARGS:-} > "$out/sim.out" 2>&1 || echo "hil-run.sh: teleloco sim failed" >> "$out/sim.out"
 
 verdict=$(python3 - "$out" "$world_status" "$robot_status" "$station_status" << 'EOF'
-import json, sys
+import json, os, re, sys
 out, world, robot, station = sys.argv[1], *map(int, sys.argv[2:5])
 problems = []
 def compare(hil, sim):
@@ -195,6 +200,14 @@ if station: problems.append(f"station exited {station}")
 if metrics and not metrics.get("metrics", {}).get("completed"): problems.append("the experiment did not complete")
 if r.get("faults_seen"): problems.append(f"robot faults seen 0x{r['faults_seen']:x}")
 if s.get("faults_seen"): problems.append(f"station faults seen 0x{s['faults_seen']:x}")
+if os.environ.get("HIL_REALTIME") == "required":
+    for program in ("robot", "station"):
+        try:
+            said = open(f"{out}/{program}.out").read()
+        except OSError:
+            said = ""
+        if not re.search(rf"teleloco {program}: SCHED_FIFO \d+ .*, memory locked,", said):
+            problems.append(f"{program} did not report SCHED_FIFO and locked memory")
 sim = load("sim/metrics.json")
 if metrics.get("metrics") and sim.get("metrics"): compare(metrics["metrics"], sim["metrics"])
 print("; ".join(problems) if problems else "ok: " + json.dumps(metrics.get("metrics", {})) + " (simulation: " + json.dumps(sim.get("metrics", {})) + ")")

@@ -20,11 +20,13 @@ host_packages=(
   # The HIL guest (toolchain/hil/guest.sh): qemu, its initramfs tools, and what the tests run
   # inside it (the guest runs the host's own binaries, can-utils' candump among them).
   qemu-system-x86 busybox-static xz-utils cpio kmod file iproute2 can-utils
+  # the HIL scripts' and the cross check's JSON readers
+  python3
 )
-# Only packages that Debian marks Multi-Arch: same can sit beside their amd64 twins
-# (libyaml-cpp-dev cannot: the cross build goes without the YAML loader).
+# Only packages that Debian marks Multi-Arch: same can sit beside their amd64 twins; the rest
+# (yaml-cpp, ODE) go into a private sysroot (toolchain/arm64-sysroot.sh, below).
 arm64_packages=(
-  liburdfdom-dev:arm64 libgtest-dev:arm64
+  liburdfdom-dev:arm64 libgtest-dev:arm64 libevdev-dev:arm64 libccd2:arm64
 )
 
 if [ "$(id -u)" -ne 0 ]; then
@@ -52,8 +54,10 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "toolchain/setup.sh: all packages present"
-  exit 0
+else
+  echo "toolchain/setup.sh: installing ${missing[*]}"
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "toolchain/setup.sh: installing ${missing[*]}"
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The arm64 libraries that cannot sit beside their amd64 twins, in a sysroot of their own.
+bash "$(dirname "$0")/arm64-sysroot.sh"

@@ -19,11 +19,22 @@ nlohmann::json toJson(const LoopTiming& t) {
   return {{"wake_latency", toJson(t.wake)}, {"execution", toJson(t.execution)}, {"overruns", t.overruns}};
 }
 
+std::string quantileText(const LatencyHistogram& h, double q) {
+  char text[32];
+  const hal::Nanoseconds edge = hal::Nanoseconds(LatencyHistogram::kBuckets) * LatencyHistogram::kBucketWidth;
+  if (h.quantile(q) > edge) {
+    std::snprintf(text, sizeof text, "> %.0f us", 1e-3 * double(edge));
+  } else {
+    std::snprintf(text, sizeof text, "<= %.0f us", h.quantileMicroseconds(q));
+  }
+  return text;
+}
+
 std::string summaryLine(const char* what, const LatencyHistogram& h) {
-  char line[200];
-  std::snprintf(line, sizeof line, "%-18s n %-8llu p50 <= %.0f us  p99 <= %.0f us  p99.9 <= %.0f us  max %.1f us", what,
-                static_cast<unsigned long long>(h.count()), h.quantileMicroseconds(0.5), h.quantileMicroseconds(0.99),
-                h.quantileMicroseconds(0.999), h.maxMicroseconds());
+  char line[220];
+  std::snprintf(line, sizeof line, "%-18s n %-8llu p50 %s  p99 %s  p99.9 %s  max %.1f us", what,
+                static_cast<unsigned long long>(h.count()), quantileText(h, 0.5).c_str(), quantileText(h, 0.99).c_str(),
+                quantileText(h, 0.999).c_str(), h.maxMicroseconds());
   return line;
 }
 

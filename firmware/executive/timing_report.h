@@ -17,6 +17,10 @@ nlohmann::json toJson(const LatencyHistogram& histogram);
 /// {wake_latency: …, execution: …, overruns}
 nlohmann::json toJson(const LoopTiming& timing);
 
+/// "<= 12 us", or "> 1000 us" for a quantile past the last bucket (whose value, the maximum, says
+/// nothing about the quantile itself).
+std::string quantileText(const LatencyHistogram& histogram, double q);
+
 /// One line: "<what>  n 10000  p50 ≤ 3 µs  p99 ≤ 12 µs  p99.9 ≤ 40 µs  max 85.2 µs".
 std::string summaryLine(const char* what, const LatencyHistogram& histogram);
 

@@ -162,9 +162,9 @@ long receiveDatagram(int fd, wire::Bytes buffer, sockaddr_in* from) {
   return errno == EWOULDBLOCK ? -EAGAIN : -errno;
 }
 
-void enableArrivalStamps(int fd) {
+bool enableArrivalStamps(int fd) {
   const int on = 1;
-  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0) fail("setsockopt SO_TIMESTAMPNS", errno);
+  return ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) == 0;
 }
 
 long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arrival) {

@@ -60,9 +60,9 @@ void writeAll(int fd, wire::ConstBytes data, hal::Nanoseconds timeout, const cha
 /// One datagram into buffer, non-blocking. Returns its size (≥ 0; more than buffer.size() if it
 /// was truncated — MSG_TRUNC), −EAGAIN if none is pending, −errno on error.
 long receiveDatagram(int fd, wire::Bytes buffer, sockaddr_in* from = nullptr);
-/// Asks the kernel to stamp every datagram of a UDP socket on arrival (SO_TIMESTAMPNS); throws
-/// naming the socket option on failure.
-void enableArrivalStamps(int fd);
+/// Asks the kernel to stamp every datagram of a UDP socket on arrival (SO_TIMESTAMPNS). False if
+/// it offers none (qemu-user does not): the datagrams then arrive unstamped (arrival 0).
+bool enableArrivalStamps(int fd);
 /// receiveDatagram for a socket with arrival stamps: also the kernel's arrival time of the
 /// datagram [ns, CLOCK_REALTIME] in `arrival` (0 if it gave none). One recvmsg, no allocation.
 long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arrival);

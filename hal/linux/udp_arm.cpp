@@ -86,7 +86,9 @@ Status UdpArm::configure() {
   const char* step = "open the UDP socket";
   try {
     udp_ = net::openUdp(net::endpoint(settings_.local_address, settings_.local_udp_port));
-    net::enableArrivalStamps(udp_.get());
+    // A measurement, not a function: without stamps a loop paced by this arm measures no wake-up
+    // latency (newestArrivalRealtime() stays 0), and everything else works alike.
+    (void)net::enableArrivalStamps(udp_.get());
     step = "connect";
     const sockaddr_in arm = net::endpoint(settings_.address, settings_.port);
     tcp_ = net::connectTcp(arm, settings_.connect_timeout);

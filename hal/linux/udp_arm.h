@@ -83,8 +83,8 @@ class UdpArm final : public LifecycleDevice<Arm> {
   /// The newest state as the arm sent it.
   const armwire::StateMessage& armState() const { return newest_; }
   /// When the newest state reached this computer's socket, as the kernel stamped it [ns,
-  /// CLOCK_REALTIME; net::realtimeNow()]; 0 before the first. A loop paced by the arm measures
-  /// its wake-up latency against it.
+  /// CLOCK_REALTIME; net::realtimeNow()]; 0 before the first, or where the kernel stamps nothing
+  /// (qemu-user). A loop paced by the arm measures its wake-up latency against it.
   Nanoseconds newestArrivalRealtime() const { return newest_arrival_realtime_; }
 
  private:

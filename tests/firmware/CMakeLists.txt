@@ -14,14 +14,20 @@ add_dependencies(test_firmware teleloco)
 teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp test_teleop_pair.cpp test_link_supervisor.cpp
   LIBS teleloco_executive teleloco_sim_devices teleloco_hal_linux teleloco_urdf)
 
-# `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons).
+# `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons). On the
+# host only (host-only): 20 minutes of simulation under qemu; the aarch64 build's own check is
+# that the same seed gives the host's metrics (tests/cross).
 teleloco_add_test(test_sim_run SOURCES test_sim_run.cpp
-  LIBS teleloco_sim_run nlohmann_json::nlohmann_json)
+  LIBS teleloco_sim_run nlohmann_json::nlohmann_json
+  PROPERTIES LABELS host-only)
+
+# The loop's timing in JSON and text.
+teleloco_add_test(test_timing_report SOURCES test_timing_report.cpp LIBS teleloco_timing_report)
 
 # Zero page faults in the ticks' steady state, with the deployed programs' real-time set-up. Alone:
 # it locks its memory and runs on SCHED_FIFO.
 teleloco_add_test(test_page_faults SOURCES test_page_faults.cpp
-  LIBS teleloco_sim_run nlohmann_json::nlohmann_json PROPERTIES RUN_SERIAL TRUE)
+  LIBS teleloco_sim_run nlohmann_json::nlohmann_json PROPERTIES RUN_SERIAL TRUE LABELS host-only)
 
 # The start-up configuration of the three deployed programs (config/hil, config/templates).
 teleloco_add_test(test_program_config SOURCES test_program_config.cpp test_program_config_errors.cpp

@@ -17,23 +17,31 @@ teleloco_add_test(test_evdev_input_hil SOURCES test_evdev_input_hil.cpp
 # protocol, CiA 402 on vcan0, uinput and the UDP link, on short variants of both experiments, at
 # a twentieth of real time (the emulated guest cannot keep 1 kHz in three processes: at a tenth
 # the arms lost up to half their commands and the wrists shook; docs/hil.md), each compared with
-# teleloco sim on the same trial.
+# teleloco sim on the same trial. The last field is the label: `hil-rt` runs in the guest that
+# boots Debian's PREEMPT_RT kernel (toolchain/hil/run_hil_tests.sh), where the robot and the
+# station must start with realtime.policy required: SCHED_FIFO and locked memory, no best-effort.
 set(hil_run_variants
-  "target-selection\;mouse\;--target-seconds 8"
-  "target-selection\;arm\;--target-seconds 8"
-  "path-tracking\;arm\;--approach-scale 0.05 --path-turns 0.25"
-  "path-tracking\;mouse\;--approach-scale 0.05 --path-turns 0.25")
+  "target-selection\;mouse\;--target-seconds 8\;hil"
+  "target-selection\;arm\;--target-seconds 8\;hil-rt"
+  "path-tracking\;arm\;--approach-scale 0.05 --path-turns 0.25\;hil"
+  "path-tracking\;mouse\;--approach-scale 0.05 --path-turns 0.25\;hil")
 foreach(variant IN LISTS hil_run_variants)
   list(GET variant 0 experiment)
   list(GET variant 1 interface)
   list(GET variant 2 world_args)
+  list(GET variant 3 label)
   set(name "HilRun.${experiment}.${interface}")
+  set(realtime "")
+  if(label STREQUAL "hil-rt")
+    set(name "HilRtRun.${experiment}.${interface}")
+    set(realtime HIL_REALTIME=required)
+  endif()
   add_test(NAME ${name}
            COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco> HIL_TIME_SCALE=0.05
-                   "HIL_WORLD_ARGS=${world_args}" HIL_TIMEOUT=500
+                   "HIL_WORLD_ARGS=${world_args}" HIL_TIMEOUT=500 ${realtime}
                    bash ${PROJECT_SOURCE_DIR}/toolchain/hil-run.sh ${experiment} ${interface}
                    ${CMAKE_BINARY_DIR}/hil-run/${experiment}-${interface})
-  set_tests_properties(${name} PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+  set_tests_properties(${name} PROPERTIES LABELS ${label} RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
 endforeach()
 
 # The robot and the station as two programs in two network namespaces joined by a veth pair, the
@@ -45,5 +53,6 @@ if(NOT TELELOCO_SANITIZE)
   add_test(NAME HostNetnsRun.path-tracking.arm
            COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco>
                    bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-run)
-  set_tests_properties(HostNetnsRun.path-tracking.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+  set_tests_properties(HostNetnsRun.path-tracking.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77
+                       LABELS host-only)
 endif()

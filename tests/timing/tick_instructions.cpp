@@ -158,7 +158,11 @@ std::map<std::string, std::uint64_t> readBounds(const std::string& path) {
 /// instructions from run to run of different builds: Eigen's vectorised loops peel by the
 /// alignment of the heap addresses they get — one reason for the 10 % margin.
 int parent(const std::string& self, const std::string& valgrind, const std::string& bounds_path, bool write) {
-  const std::string out = (std::filesystem::temp_directory_path() / "teleloco_tick_instructions.callgrind").string();
+  // Gigabytes of parts, read once: in memory (/dev/shm) where there is one, so that writing them
+  // back to a disk never stalls the tests that run after this one.
+  const std::filesystem::path folder =
+      std::filesystem::is_directory("/dev/shm") ? std::filesystem::path("/dev/shm") : std::filesystem::temp_directory_path();
+  const std::string out = (folder / ("teleloco_tick_instructions." + std::to_string(::getpid()) + ".callgrind")).string();
   std::filesystem::remove(out);
   const pid_t pid = ::fork();
   if (pid == 0) {

@@ -14,6 +14,12 @@ target_compile_options(teleloco_flags INTERFACE
 if(TELELOCO_WERROR)
   target_compile_options(teleloco_flags INTERFACE -Werror)
 endif()
+if(TELELOCO_WERROR AND CMAKE_CROSSCOMPILING)
+  # g++ 12 for aarch64 at -O2 reports a null dereference inside libstdc++'s std::string, inlined
+  # from CLI11's split() (a false positive the amd64 build at -O3 does not see): a warning there,
+  # not an error.
+  target_compile_options(teleloco_flags INTERFACE -Wno-error=null-dereference)
+endif()
 if(TELELOCO_SANITIZE)
   target_compile_options(teleloco_flags INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

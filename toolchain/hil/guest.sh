@@ -12,8 +12,10 @@
 # past HIL_TIMEOUT, 125 if the guest failed without reporting a status. The command runs in the
 # current directory and with a clean environment (PATH, HOME, LANG, HIL_GUEST=1).
 #
-# The kernel and the initramfs are built once into build/hil-guest/ and rebuilt when the kernel
-# package (resolved through apt-cache on every run, never hard-coded) or this script changes.
+# The kernel and the initramfs are built once into build/hil-guest/<meta package>/ and rebuilt
+# when the kernel package (resolved through apt-cache on every run, never hard-coded) or this
+# script changes; each kernel keeps its own, so that the generic and the PREEMPT_RT guests
+# alternate without rebuilding.
 # Nothing is installed into the host's /boot or /lib/modules.
 #
 # Environment: HIL_TIMEOUT (seconds, default 900), HIL_MEMORY (default 1024M), HIL_CPUS (virtual
@@ -23,10 +25,11 @@
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd -P)
-cache=${repo}/build/hil-guest
 timeout_s=${HIL_TIMEOUT:-900}
 memory=${HIL_MEMORY:-1024M}
 meta=${HIL_KERNEL:-linux-image-amd64}
+[[ $meta =~ ^[a-z0-9.+-]+$ ]] || { echo "guest.sh: HIL_KERNEL '${meta}' is not a package name" >&2; exit 125; }
+cache=${repo}/build/hil-guest/${meta}
 
 # Loaded in this order with their dependencies (modprobe --show-depends on the unpacked tree).
 modules=(virtio_pci 9pnet_virtio 9p can can-raw can-dev vcan uinput evdev sch_netem sch_prio cls_u32 veth)
