@@ -1,9 +1,12 @@
 # Compiler flags shared by every target of the project (host and cross builds).
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  # Paths relative to the source tree, so that every clone of the repository shares the cache.
+  # Paths relative to the source tree, and the build folder left out of the hash (ccache hashes
+  # it into every -g compile by default), so that every clone of the repository shares the
+  # cache: a fresh clone's CI then compiles only what changed. The price: debug information of a
+  # cached object names the folder of the build that compiled it first.
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND}" -E env "CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}"
-      "${CCACHE_PROGRAM}")
+      CCACHE_NOHASHDIR=1 "${CCACHE_PROGRAM}")
 endif()
 
 add_library(teleloco_flags INTERFACE)
