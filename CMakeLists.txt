@@ -8,6 +8,18 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TELELOCO_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(TELELOCO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TELELOCO_SANITIZE_THREAD "Build with ThreadSanitizer (the tests of the threaded parts)" OFF)
+option(TELELOCO_FUZZ "Build the libFuzzer harnesses of tests/fuzz with ASan + UBSan (clang; preset fuzz)" OFF)
+if(TELELOCO_SANITIZE AND TELELOCO_SANITIZE_THREAD)
+  message(FATAL_ERROR "TELELOCO_SANITIZE and TELELOCO_SANITIZE_THREAD exclude each other (ASan and TSan cannot share a process)")
+endif()
+# A sanitizer's build checks the code's logic, not the deployed program's timing or package: it
+# has no timing, package or end-to-end tests.
+if(TELELOCO_SANITIZE OR TELELOCO_SANITIZE_THREAD OR TELELOCO_FUZZ)
+  set(TELELOCO_INSTRUMENTED ON)
+else()
+  set(TELELOCO_INSTRUMENTED OFF)
+endif()
 option(TELELOCO_CONTROL_ONLY "Build only control/ and its unit tests (the cross build)" OFF)
 option(TELELOCO_BUILD_TESTS "Build the tests" ON)
 option(TELELOCO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)

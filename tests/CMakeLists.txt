@@ -43,12 +43,31 @@ if(NOT CMAKE_CROSSCOMPILING)
     ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY} PRIVATE teleloco_flags)
 endif()
 
-# teleloco_add_test(NAME SOURCES... [LIBS ...] [PROPERTIES ...]): one gtest executable,
-# discovered into ctest; PROPERTIES go to every test it holds (e.g. RUN_SERIAL TRUE).
+# teleloco_add_test(NAME SOURCES... [LIBS ...] [DEFINITIONS ...] [DEPENDS ...] [PROPERTIES ...]
+#                   [THREADED]): one gtest executable, discovered into ctest; PROPERTIES go to every
+# test it holds (e.g. RUN_SERIAL TRUE), DEPENDS are targets built before it. THREADED: it runs
+# threads of the project's (telemetry writer, evdev reader, link, relay, arm server), so it is in
+# the ThreadSanitizer build (preset tsan), which holds only these and builds them as the target
+# threaded_tests.
+if(TELELOCO_SANITIZE_THREAD)
+  add_custom_target(threaded_tests)
+endif()
 function(teleloco_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PROPERTIES" ${ARGN})
+  cmake_parse_arguments(ARG "THREADED" "" "SOURCES;LIBS;DEFINITIONS;DEPENDS;PROPERTIES" ${ARGN})
+  if((TELELOCO_SANITIZE_THREAD AND NOT ARG_THREADED) OR TELELOCO_FUZZ)
+    return()  # the fuzz build holds the harnesses only (tests/fuzz)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE teleloco_test_support teleloco_flags ${ARG_LIBS})
+  if(ARG_DEFINITIONS)
+    target_compile_definitions(${name} PRIVATE ${ARG_DEFINITIONS})
+  endif()
+  if(ARG_DEPENDS)
+    add_dependencies(${name} ${ARG_DEPENDS})
+  endif()
+  if(TELELOCO_SANITIZE_THREAD)
+    add_dependencies(threaded_tests ${name})
+  endif()
   if(ARG_PROPERTIES)
     gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${ARG_PROPERTIES})
   else()
@@ -65,6 +84,7 @@ if(NOT TELELOCO_CONTROL_ONLY)
   add_subdirectory(timing)
   add_subdirectory(install)
   add_subdirectory(cross)
+  add_subdirectory(fuzz)
 endif()
 if(TELELOCO_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -23,4 +23,7 @@ set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 
 find_program(TELELOCO_QEMU_AARCH64 qemu-aarch64-static REQUIRED)
-set(CMAKE_CROSSCOMPILING_EMULATOR "${TELELOCO_QEMU_AARCH64};-L;/usr/aarch64-linux-gnu")
+# The sysroot's libraries on the emulated program's search path, where the target's own system
+# would have them (an installed program has no build RPATH).
+set(CMAKE_CROSSCOMPILING_EMULATOR
+    "${TELELOCO_QEMU_AARCH64};-L;/usr/aarch64-linux-gnu;-E;LD_LIBRARY_PATH=${TELELOCO_ARM64_SYSROOT}/usr/lib/aarch64-linux-gnu")

@@ -16,6 +16,10 @@ host_packages=(
   rt-tests
   # callgrind: instructions per tick (tests/timing)
   valgrind
+  # the libFuzzer harnesses (tests/fuzz, preset fuzz)
+  clang libclang-rt-14-dev
+  # systemd-analyze verify of the packaged units (tests/install)
+  systemd
   g++-aarch64-linux-gnu qemu-user-static
   # The HIL guest (toolchain/hil/guest.sh): qemu, its initramfs tools, and what the tests run
   # inside it (the guest runs the host's own binaries, can-utils' candump among them).

@@ -103,19 +103,31 @@ std::string onlyLeaf(const std::string& path, const urdf::ModelInterface& urdf) 
   return leaves.front();
 }
 
+/// Owns urdfdom's tree and frees it whole. urdfdom accepts a joint whose parent is its own child
+/// (a loop); its links own their children through shared pointers, so a loop would keep itself
+/// alive: the children are let go first (found by the fuzzer, tests/fuzz/corpus/urdf).
+struct UrdfTree {
+  urdf::ModelInterfaceSharedPtr model;
+  ~UrdfTree() {
+    if (!model) return;
+    for (const auto& named : model->links_) named.second->child_links.clear();
+  }
+};
+
 }  // namespace
 
 ChainDescription readUrdfChain(const std::string& path, const UrdfChainOptions& options) {
   const std::string xml = readFile(path);
-  urdf::ModelInterfaceSharedPtr urdf;
+  UrdfTree tree;
   {
     MessageCollector messages;
-    urdf = urdf::parseURDF(xml);
-    if (!urdf) {
+    tree.model = urdf::parseURDF(xml);
+    if (!tree.model) {
       throw ModelError(path + ": not a valid URDF" +
                        (messages.text().empty() ? std::string() : ": " + messages.text()));
     }
   }
+  const urdf::ModelInterface* urdf = tree.model.get();
   ChainDescription chain;
   chain.source = path;
   chain.gravity = options.gravity;
@@ -125,9 +137,13 @@ ChainDescription readUrdfChain(const std::string& path, const UrdfChainOptions& 
     if (!urdf->getLink(name)) throw ModelError(path + ": there is no link named '" + name + "'");
   }
 
-  // Walk from the tip up to the root; the segments come out reversed.
+  // Walk from the tip up to the root; the segments come out reversed. A walk longer than the
+  // model has links went round a loop.
   for (urdf::LinkConstSharedPtr link = urdf->getLink(chain.tip_link);
        link->name != chain.root_link; link = link->getParent()) {
+    if (chain.segments.size() >= urdf->links_.size()) {
+      throw ModelError(path + ": the links above '" + chain.tip_link + "' form a loop (a link is its own ancestor)");
+    }
     if (!link->getParent() || !link->parent_joint) {
       throw ModelError(path + ": there is no path from root link '" + chain.root_link +
                        "' to tip link '" + chain.tip_link + "'");

@@ -1,5 +1,6 @@
 #include "hal/linux/udp_arm.h"
 
+#include <algorithm>
 #include <sys/socket.h>
 
 #include <cerrno>
@@ -224,11 +225,9 @@ void UdpArm::drainStates() {
       ++counters_.receive_errors;
       return;
     }
-    const std::size_t size = static_cast<std::size_t>(n);
-    if (size > receive_buffer_.size()) {  // truncated: longer than any message
-      counters_.dropped.count(DropReason::kLong);
-      continue;
-    }
+    // A datagram longer than the buffer (one byte longer than any message) arrives truncated;
+    // decoding what arrived judges its header first and then calls it long, as for any other.
+    const std::size_t size = std::min(static_cast<std::size_t>(n), receive_buffer_.size());
     armwire::StateMessage message;
     const DropReason reason = armwire::decode(wire::ConstBytes(receive_buffer_).first(size), message);
     if (reason != DropReason::kNone) {

@@ -1,5 +1,6 @@
 #include "hal/linux/udp_link.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <stdexcept>
@@ -111,11 +112,9 @@ void UdpLink<Interface>::drain(Nanoseconds now) {
       ++counters_.receive_errors;
       break;
     }
-    const std::size_t size = static_cast<std::size_t>(n);
-    if (size > receive_buffer_.size()) {  // truncated: longer than any message
-      counters_.dropped.count(DropReason::kLong);
-      continue;
-    }
+    // A datagram longer than the buffer (one byte longer than any message) arrives truncated;
+    // decoding what arrived judges its header first and then calls it long, as for any other.
+    const std::size_t size = std::min(static_cast<std::size_t>(n), receive_buffer_.size());
     linkwire::Message<In> message;
     const DropReason reason = linkwire::decode(wire::ConstBytes(receive_buffer_).first(size), message);
     if (reason != DropReason::kNone) {
@@ -141,8 +140,13 @@ void UdpLink<Interface>::sampleRoundTrip(Nanoseconds now) {
   const linkwire::Stamps& s = newest_.stamps;
   // Only an echo of one of this end's sends (an id from before a restart of ours is not).
   if (s.echo == 0 || last_sent_id_ == 0 || wire::newer(s.echo, last_sent_id_)) return;
-  const Nanoseconds round_trip = (now - s.echo_sent) - s.hold;
-  if (round_trip < 0) return;  // inconsistent stamps: no sample
+  // The two stamps come off the wire and may be anything: one that overflows the difference is
+  // as inconsistent as a negative round trip, and gives no sample (found by fuzzing).
+  Nanoseconds since_sent = 0, round_trip = 0;
+  if (__builtin_sub_overflow(now, s.echo_sent, &since_sent) ||
+      __builtin_sub_overflow(since_sent, s.hold, &round_trip) || round_trip < 0) {
+    return;
+  }
   const double sample = toSeconds(round_trip);
   if (!have_round_trip_) {
     round_trip_ = sample;  // the first sample initialises the filter

@@ -1,18 +1,24 @@
 # The teleloco program's text helpers, and the program itself run as a child process.
 # nlohmann_json reads the string fields of the program's output (the tiny json_reader has none).
 find_package(nlohmann_json 3 REQUIRED)
+# In the cross build the tests run under the emulator, and so must the program they start.
+set(emulator_definition "")
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)
+  set(emulator_definition TELELOCO_EMULATOR="${emulator}")
+endif()
 teleloco_add_test(test_firmware
   SOURCES test_number_list.cpp test_json_writer.cpp test_model_command.cpp test_hqp_command.cpp
           test_sim_command.cpp test_relay_command.cpp
           run_program.cpp json_reader.cpp
-  LIBS teleloco_cli_text nlohmann_json::nlohmann_json)
-target_compile_definitions(test_firmware PRIVATE TELELOCO_EXECUTABLE="$<TARGET_FILE:teleloco>")
-# The tests run the executable, so it must be built first.
-add_dependencies(test_firmware teleloco)
+  LIBS teleloco_cli_text nlohmann_json::nlohmann_json
+  # The tests run the executable, so it must be built first.
+  DEFINITIONS TELELOCO_EXECUTABLE="$<TARGET_FILE:teleloco>" ${emulator_definition} DEPENDS teleloco)
 
-# The executive, the telemetry path and the simulated link and clock.
+# The executive, the telemetry path (the SPSC ring across two threads, the CSV writer's thread)
+# and the simulated link and clock.
 teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp test_teleop_pair.cpp test_link_supervisor.cpp
-  LIBS teleloco_executive teleloco_sim_devices teleloco_hal_linux teleloco_urdf)
+  LIBS teleloco_executive teleloco_sim_devices teleloco_hal_linux teleloco_urdf THREADED)
 
 # `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons). On the
 # host only (host-only): 20 minutes of simulation under qemu; the aarch64 build's own check is

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <stdexcept>
@@ -44,6 +45,22 @@ std::string readAll(int fd) {
 
 }  // namespace
 
+std::vector<std::string> telelocoCommand(const std::vector<std::string>& args) {
+  std::vector<std::string> command;
+#ifdef TELELOCO_EMULATOR
+  // The emulator's words, separated by spaces (CMake's list of them, joined).
+  const std::string_view emulator = TELELOCO_EMULATOR;
+  for (std::size_t begin = 0; begin < emulator.size();) {
+    const std::size_t end = std::min(emulator.find(' ', begin), emulator.size());
+    if (end > begin) command.emplace_back(emulator.substr(begin, end - begin));
+    begin = end + 1;
+  }
+#endif
+  command.emplace_back(TELELOCO_EXECUTABLE);
+  command.insert(command.end(), args.begin(), args.end());
+  return command;
+}
+
 ProgramResult runTeleloco(const std::vector<std::string>& args, std::string_view input) {
   const int in = temporaryFile();
   const int out = temporaryFile();
@@ -51,8 +68,7 @@ ProgramResult runTeleloco(const std::vector<std::string>& args, std::string_view
   writeAll(in, input);
   lseek(in, 0, SEEK_SET);
 
-  std::vector<std::string> argv_text = {TELELOCO_EXECUTABLE};
-  argv_text.insert(argv_text.end(), args.begin(), args.end());
+  std::vector<std::string> argv_text = telelocoCommand(args);
   std::vector<char*> argv;
   for (std::string& arg : argv_text) argv.push_back(arg.data());
   argv.push_back(nullptr);

@@ -14,6 +14,11 @@ struct ProgramResult {
   std::string err;     ///< everything it wrote to stderr
 };
 
+/// The command line of `teleloco args...`: the built executable, behind the cross build's
+/// emulator (qemu-aarch64-static) when there is one, since the test that runs it is emulated
+/// itself and the kernel cannot execute an aarch64 binary.
+std::vector<std::string> telelocoCommand(const std::vector<std::string>& args);
+
 /// Runs `teleloco args...` with `input` as its standard input and waits for it. Standard
 /// streams go through temporary files, so large outputs cannot dead-lock on a pipe.
 ProgramResult runTeleloco(const std::vector<std::string>& args, std::string_view input = {});

@@ -161,8 +161,7 @@ class RelayProcess {
   explicit RelayProcess(const std::vector<std::string>& args) {
     out_ = temporaryFile();
     err_ = temporaryFile();
-    std::vector<std::string> text = {TELELOCO_EXECUTABLE};
-    text.insert(text.end(), args.begin(), args.end());
+    std::vector<std::string> text = test::telelocoCommand(args);
     std::vector<char*> argv;
     for (std::string& arg : text) argv.push_back(arg.data());
     argv.push_back(nullptr);

@@ -5,13 +5,13 @@
 teleloco_add_test(test_socketcan_hil SOURCES test_socketcan_hil.cpp LIBS teleloco_hal_linux
                   PROPERTIES LABELS hil)
 teleloco_add_test(test_cia402_base_hil SOURCES test_cia402_base_hil.cpp
-                  LIBS teleloco_hal_linux teleloco_sim_devices PROPERTIES LABELS hil)
+                  LIBS teleloco_hal_linux teleloco_sim_devices PROPERTIES LABELS hil THREADED)
 teleloco_add_test(test_udp_arm_hil SOURCES test_udp_arm_hil.cpp LIBS teleloco_arm_rig
                   PROPERTIES LABELS hil)
 teleloco_add_test(test_uinput_devices_hil SOURCES test_uinput_devices_hil.cpp
                   LIBS teleloco_sim_devices PkgConfig::LIBEVDEV PROPERTIES LABELS hil)
 teleloco_add_test(test_evdev_input_hil SOURCES test_evdev_input_hil.cpp
-                  LIBS teleloco_hal_linux teleloco_sim_devices PROPERTIES LABELS hil)
+                  LIBS teleloco_hal_linux teleloco_sim_devices PROPERTIES LABELS hil THREADED)
 
 # The three programs end to end (toolchain/hil-run.sh): world, robot and station over the arm
 # protocol, CiA 402 on vcan0, uinput and the UDP link, on short variants of both experiments, at
@@ -25,6 +25,9 @@ set(hil_run_variants
   "target-selection\;arm\;--target-seconds 8\;hil-rt"
   "path-tracking\;arm\;--approach-scale 0.05 --path-turns 0.25\;hil"
   "path-tracking\;mouse\;--approach-scale 0.05 --path-turns 0.25\;hil")
+if(TELELOCO_INSTRUMENTED)
+  set(hil_run_variants "")  # three programs at -O1 under a sanitizer are not the deployed timing
+endif()
 foreach(variant IN LISTS hil_run_variants)
   list(GET variant 0 experiment)
   list(GET variant 1 interface)
@@ -47,9 +50,9 @@ endforeach()
 # The robot and the station as two programs in two network namespaces joined by a veth pair, the
 # link through `teleloco relay` (loss, delay, jitter), on the arm interface's manipulation path:
 # CAN over UDP, no uinput, a station without keys, at time scale 1 (docs/hil.md). This host can
-# run it (as root); it skips (77) where it cannot. Not in a sanitizer build: three 1 kHz loops at -O1 under ASan are not the deployed
+# run it (as root); it skips (77) where it cannot. Not in a sanitizer build: three 1 kHz loops at -O1 under a sanitizer are not the deployed
 # programs' timing.
-if(NOT TELELOCO_SANITIZE)
+if(NOT TELELOCO_INSTRUMENTED)
   add_test(NAME HostNetnsRun.path-tracking.arm
            COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco>
                    bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-run)

@@ -2,9 +2,13 @@
 # The Debian package, built from this build folder, unpacked into a fresh prefix (as dpkg would
 # put it, without touching the machine's /usr): its teleloco answers --version, a short
 # `teleloco sim` runs from there on the package's own model and stack, and the files a deployment
-# needs are where docs/deployment.md says. Usage: package_runs.sh BUILD_DIR
+# needs are where docs/deployment.md says, and systemd accepts its units. A cross build's package
+# (arm64) runs under the emulator given after the build folder, and must hold an aarch64 program.
+# Usage: package_runs.sh BUILD_DIR [EMULATOR...]
 set -euo pipefail
 build=$1
+shift
+emulator=("$@")
 work=$(mktemp -d /tmp/teleloco-package.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 
@@ -23,16 +27,33 @@ for f in usr/bin/teleloco usr/share/teleloco/models/panda/panda.urdf usr/share/t
 done
 dpkg-deb --field "$deb" Depends | grep -q libode || { echo "package_runs.sh: Depends does not name libode"; exit 1; }
 
-version=$("$root/usr/bin/teleloco" --version)
+# The units as systemd reads them: verify exits 0 even on an unknown key or a bad value (it only
+# warns), so any word it says is a failure. ExecStart points into the unpacked package.
+mkdir "$work/units"
+for unit in teleloco-robot.service teleloco-station.service; do
+  sed "s|/usr/bin/teleloco|$root/usr/bin/teleloco|" "$root/usr/lib/systemd/system/$unit" > "$work/units/$unit"
+done
+verdict=$(systemd-analyze verify "$work"/units/*.service 2>&1) ||
+  { echo "package_runs.sh: systemd-analyze verify failed: $verdict"; exit 1; }
+[ -z "$verdict" ] || { echo "package_runs.sh: systemd-analyze verify says: $verdict"; exit 1; }
+echo "package_runs.sh: systemd-analyze verify accepts both units"
+
+if [ ${#emulator[@]} -gt 0 ]; then
+  file -b "$root/usr/bin/teleloco" | grep -q "ARM aarch64" ||
+    { echo "package_runs.sh: the package's teleloco is $(file -b "$root/usr/bin/teleloco")"; exit 1; }
+  dpkg-deb --field "$deb" Architecture | grep -qx arm64 || { echo "package_runs.sh: not an arm64 package"; exit 1; }
+fi
+teleloco=("${emulator[@]}" "$root/usr/bin/teleloco")
+version=$("${teleloco[@]}" --version)
 echo "$version"
 [[ $version == "teleloco "* ]] || { echo "package_runs.sh: --version printed '$version'"; exit 1; }
 
 # From a folder outside the source tree, so nothing but the package can be found.
 cd "$work"
-"$root/usr/bin/teleloco" sim --experiment target-selection --interface mouse --time-limit 3 --out "$work/out" \
+"${teleloco[@]}" sim --experiment target-selection --interface mouse --time-limit 3 --out "$work/out" \
   --no-plots > "$work/sim.log" || { cat "$work/sim.log"; exit 1; }
 # Its defaults are the package's model and stack, not the source tree's.
-"$root/usr/bin/teleloco" sim --help | grep -q "$root/usr/share/teleloco/models/panda/panda.urdf" ||
-  { echo "package_runs.sh: the default model is not the package's"; "$root/usr/bin/teleloco" sim --help; exit 1; }
+"${teleloco[@]}" sim --help | grep -q "$root/usr/share/teleloco/models/panda/panda.urdf" ||
+  { echo "package_runs.sh: the default model is not the package's"; "${teleloco[@]}" sim --help; exit 1; }
 [ -s "$work/out/log.csv" ] || { echo "package_runs.sh: no log.csv"; exit 1; }
 echo "package_runs.sh: the package's teleloco ran teleloco sim from $root"

@@ -2,7 +2,7 @@
 # (issue #11 §3). The counts belong to the default preset's build: neither the sanitizer build
 # nor a cross build runs it.
 find_program(VALGRIND valgrind)
-if(VALGRIND AND NOT TELELOCO_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+if(VALGRIND AND NOT TELELOCO_INSTRUMENTED AND NOT CMAKE_CROSSCOMPILING)
   add_executable(tick_instructions tick_instructions.cpp)
   target_link_libraries(tick_instructions PRIVATE teleloco_sim_run teleloco_hqp_scenarios teleloco_flags)
   target_include_directories(tick_instructions PRIVATE ${PROJECT_SOURCE_DIR})

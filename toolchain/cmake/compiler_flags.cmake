@@ -14,6 +14,10 @@ target_compile_options(teleloco_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
   -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+# No fused multiply-add unless the source says so: g++ contracts a*b+c into one FMA by default in
+# C++ where the target has it (aarch64 does, x86-64's baseline does not), and then the robot's
+# arm64 computer would compute other numbers than the host's tests proved (tests/cross).
+target_compile_options(teleloco_flags INTERFACE -ffp-contract=off)
 if(TELELOCO_WERROR)
   target_compile_options(teleloco_flags INTERFACE -Werror)
 endif()
@@ -27,6 +31,16 @@ if(TELELOCO_SANITIZE)
   target_compile_options(teleloco_flags INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(teleloco_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(TELELOCO_FUZZ)
+  # Every object instrumented for libFuzzer's coverage; the harnesses link -fsanitize=fuzzer.
+  target_compile_options(teleloco_flags INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(teleloco_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(TELELOCO_SANITIZE_THREAD)
+  target_compile_options(teleloco_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(teleloco_flags INTERFACE -fsanitize=thread)
 endif()
 # Eigen checks at run time that nothing allocates while a test forbids it (tests/support/
 # alloc_guard.h). Defined for every translation unit so all agree on Eigen's inline functions.

@@ -120,6 +120,13 @@ TEST(UrdfLoaderErrors, NoPathFromRootToTip) {
                   {"panda_link3", "panda_link2"});
 }
 
+TEST(UrdfLoaderErrors, ALinkThatIsItsOwnParentIsALoop) {
+  // urdfdom accepts it; the walk up from the tip would go round for ever (found by fuzzing).
+  expectLoadError("self_parent", pandaWith("<parent link=\"panda_link2\"/>\n    <child link=\"panda_link3\"/>",
+                                           "<parent link=\"panda_link3\"/>\n    <child link=\"panda_link3\"/>"),
+                  {"form a loop"}, {"panda_link0", "panda_link8"});
+}
+
 TEST(UrdfLoaderErrors, WrongNumberOfMovingJoints) {
   expectLoadError("six_joints", pandaText(), {"has 6 moving joints", "exactly 7"},
                   {"panda_link0", "panda_link6"});

@@ -171,7 +171,10 @@ TEST(UdpArm, MalformedStatesAreCountedByReasonAndNeverApplied) {
   std::vector<Case> cases;
   { auto b = poisoned(); b.resize(100); cases.push_back({aw::DropReason::kShort, b}); }
   { auto b = poisoned(); b.push_back(0); cases.push_back({aw::DropReason::kLong, b}); }
-  { std::vector<std::uint8_t> b(2000, 0x54); cases.push_back({aw::DropReason::kLong, b}); }
+  // Longer than the client's buffer: it arrives truncated, and is judged as the decoder judges
+  // any frame — its header first, then its length.
+  { auto b = poisoned(); b.resize(2000, 0x54); cases.push_back({aw::DropReason::kLong, b}); }
+  { std::vector<std::uint8_t> b(2000, 0x54); cases.push_back({aw::DropReason::kBadMagic, b}); }
   { auto b = poisoned(); b[2] = 2; reseal(b); cases.push_back({aw::DropReason::kBadVersion, b}); }
   { auto b = poisoned(); b[100] ^= 0xFF; cases.push_back({aw::DropReason::kBadChecksum, b}); }
   { auto b = poisoned(); wire::putF64(b, 22, std::numeric_limits<double>::quiet_NaN()); reseal(b);

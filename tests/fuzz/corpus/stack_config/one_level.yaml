@@ -1,0 +1,3 @@
+levels:
+  - tasks:
+      - task: clik_pose
