@@ -23,7 +23,13 @@ set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 
 find_program(TELELOCO_QEMU_AARCH64 qemu-aarch64-static REQUIRED)
-# The sysroot's libraries on the emulated program's search path, where the target's own system
-# would have them (an installed program has no build RPATH).
+# The emulated program runs on Debian's arm64 runtime as an arm64 Debian machine has it: the
+# multiarch libc6, libstdc++6 and libgcc-s1 (-L /: its loader /lib/ld-linux-aarch64.so.1 and
+# /lib/aarch64-linux-gnu). Not -L /usr/aarch64-linux-gnu: the cross package's loader with the
+# multiarch libc.so.6 of another patch release (both are found) spins for ever in
+# pthread_create — loader and libc share a private ABI. The sysroot's libraries on the search
+# path, where the target's own system would have them (an installed program has no build RPATH).
+# TELELOCO_EMULATED tells the tests of kernel behaviour that qemu-user does not emulate to skip
+# (tests/support/emulation.h).
 set(CMAKE_CROSSCOMPILING_EMULATOR
-    "${TELELOCO_QEMU_AARCH64};-L;/usr/aarch64-linux-gnu;-E;LD_LIBRARY_PATH=${TELELOCO_ARM64_SYSROOT}/usr/lib/aarch64-linux-gnu")
+    "${TELELOCO_QEMU_AARCH64};-L;/;-E;LD_LIBRARY_PATH=${TELELOCO_ARM64_SYSROOT}/usr/lib/aarch64-linux-gnu;-E;TELELOCO_EMULATED=qemu-user")

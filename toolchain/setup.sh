@@ -31,6 +31,8 @@ host_packages=(
 # (yaml-cpp, ODE) go into a private sysroot (toolchain/arm64-sysroot.sh, below).
 arm64_packages=(
   liburdfdom-dev:arm64 libgtest-dev:arm64 libevdev-dev:arm64 libccd2:arm64
+  # the runtime the emulated tests load (toolchain/aarch64-linux-gnu.cmake: qemu -L /)
+  libc6:arm64 libstdc++6:arm64 libgcc-s1:arm64
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
 # Sets up the machine, then builds and runs every test: the optimised build, the sanitizer build
-# (ASan + UBSan), the ThreadSanitizer build of the threaded parts' tests and the aarch64 cross
-# build under qemu, then the hardware-in-the-loop tests of the optimised build (and the
-# ThreadSanitizer build's) in a qemu guest. Warnings are errors here.
+# (ASan + UBSan), the ThreadSanitizer build of the threaded parts' tests, the aarch64 cross
+# build under qemu and the libFuzzer harnesses (30 s each), then the hardware-in-the-loop tests
+# of the optimised build (and the ThreadSanitizer build's) in a qemu guest. Warnings are errors.
 # Ends with a short run of the benchmarks, which print figures and never fail on them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 bash toolchain/setup.sh
 
-for preset in default sanitize tsan aarch64; do
+for preset in default sanitize tsan aarch64 fuzz; do
   echo "=== ${preset}: configure, build, test"
   cmake --preset "${preset}" -DTELELOCO_WERROR=ON > "build-${preset}.log" 2>&1 ||
     { cat "build-${preset}.log"; exit 1; }

@@ -83,6 +83,6 @@ if(NOT TELELOCO_FUZZ AND NOT TELELOCO_SANITIZE_THREAD)
   add_executable(fuzz_make_seeds make_seeds.cpp)
   target_link_libraries(fuzz_make_seeds PRIVATE teleloco_flags teleloco_wire)
   add_test(NAME FuzzSeeds.AreTheEncodersOutput
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/seeds_current.sh $<TARGET_FILE:fuzz_make_seeds>
-                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus ${CMAKE_CURRENT_BINARY_DIR}/seeds)
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/seeds_current.sh ${CMAKE_CURRENT_SOURCE_DIR}/corpus
+                   ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:fuzz_make_seeds>)
 endif()

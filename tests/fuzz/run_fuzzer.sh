@@ -6,7 +6,7 @@
 # Usage: run_fuzzer.sh FUZZER CORPUS FINDINGS SECONDS [DICTIONARY]
 set -euo pipefail
 fuzzer=$1 corpus=$2 findings=$3 seconds=$4 dictionary=${5:-}
-rm -rf "$findings"
+case $findings in */findings/*) rm -rf "$findings" ;; *) echo "run_fuzzer.sh: FINDINGS must be a build folder's findings/<name>, not $findings"; exit 1 ;; esac
 mkdir -p "$findings/corpus" "$findings/crashes"
 options=(-max_total_time="$seconds" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048
          -artifact_prefix="$findings/crashes/")

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "hal/linux/realtime_setup.h"
+#include "tests/support/emulation.h"
 
 namespace teleloco::hal {
 namespace {
@@ -195,6 +196,7 @@ int enterRealtimeInAChild(const RealtimeSettings& s) {
 }
 
 TEST(RealtimeSetup, BestEffortDoesWhatItReportsAndMovesTheOtherThreads) {
+  if (test::underQemuUser()) GTEST_SKIP() << "qemu-user does not move another thread (sched_setaffinity of its tid)";
 #ifdef TELELOCO_SHADOW_MEMORY
   GTEST_SKIP() << "mlockall under a sanitizer locks its shadow memory";
 #endif

@@ -18,6 +18,7 @@
 #include "tests/support/alloc_guard.h"
 #include "tests/support/arm_rig.h"
 #include "tests/support/panda.h"
+#include "tests/support/emulation.h"
 
 namespace teleloco::test {
 namespace {
@@ -133,6 +134,7 @@ TEST(UdpArm, TheArmServerAnswersAConnectOfAnotherVersionWithItsOwn) {
 }
 
 TEST(UdpArm, StreamsTheWorldArmAndAnswersEveryState) {
+  if (test::underQemuUser()) GTEST_SKIP() << "a 1 kHz stream on the wall clock: qemu-user does not keep its pace";
   ActiveArm a;
   const ClientRun run = a.client.run(500);
   EXPECT_EQ(run.fault_ticks, 0);

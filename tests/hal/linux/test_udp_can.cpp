@@ -16,6 +16,7 @@
 
 #include "hal/linux/realtime_clock.h"
 #include "hal/linux/socket.h"
+#include "tests/support/emulation.h"
 
 namespace teleloco::test {
 namespace {
@@ -229,6 +230,7 @@ TEST(UdpCanTransport, ReceiveIsBoundedAgainstAFloodOfMalformedDatagrams) {
 }
 
 TEST(UdpCanTransport, DatagramsTheKernelDroppedShowAsReceiveOverflow) {
+  if (test::underQemuUser()) GTEST_SKIP() << "qemu-user does not pass SO_RXQ_OVFL's control message on";
   RawPeer peer;
   can::UdpCanTransport t(loopback(peer.port()));
   constexpr int kSent = 5000;  // far more than a default receive buffer holds
