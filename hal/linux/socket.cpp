@@ -156,7 +156,7 @@ void writeAll(int fd, wire::ConstBytes data, hal::Nanoseconds timeout, const cha
 
 long receiveDatagram(int fd, wire::Bytes buffer, sockaddr_in* from) {
   socklen_t size = sizeof(sockaddr_in);
-  const long n = ::recvfrom(fd, buffer.data(), buffer.size(), MSG_TRUNC | MSG_DONTWAIT,
+  const long n = ::recvfrom(fd, buffer.data(), buffer.size(), MSG_DONTWAIT,
                             reinterpret_cast<sockaddr*>(from), from ? &size : nullptr);
   if (n >= 0) return n;
   return errno == EWOULDBLOCK ? -EAGAIN : -errno;
@@ -175,7 +175,7 @@ long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arriva
   message.msg_iovlen = 1;
   message.msg_control = control;
   message.msg_controllen = sizeof control;
-  const long n = ::recvmsg(fd, &message, MSG_TRUNC | MSG_DONTWAIT);
+  const long n = ::recvmsg(fd, &message, MSG_DONTWAIT);
   if (n < 0) return errno == EWOULDBLOCK ? -EAGAIN : -errno;
   arrival = 0;
   for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {

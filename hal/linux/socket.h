@@ -57,8 +57,10 @@ void readExact(int fd, wire::Bytes out, hal::Nanoseconds timeout, const char* wh
 /// Writes all of data to a stream within timeout; throws on timeout or error.
 void writeAll(int fd, wire::ConstBytes data, hal::Nanoseconds timeout, const char* what);
 
-/// One datagram into buffer, non-blocking. Returns its size (≥ 0; more than buffer.size() if it
-/// was truncated — MSG_TRUNC), −EAGAIN if none is pending, −errno on error.
+/// One datagram into buffer, non-blocking. Returns the bytes it put there (≥ 0): a datagram longer
+/// than the buffer is cut to buffer.size(), so a receiver gives a buffer one byte longer than its
+/// longest message and its decoder judges a cut one like any other (its header, else long).
+/// −EAGAIN if none is pending, −errno on error.
 long receiveDatagram(int fd, wire::Bytes buffer, sockaddr_in* from = nullptr);
 /// Asks the kernel to stamp every datagram of a UDP socket on arrival (SO_TIMESTAMPNS). False if
 /// it offers none (qemu-user does not): the datagrams then arrive unstamped (arrival 0).

@@ -1,6 +1,5 @@
 #include "hal/linux/udp_arm.h"
 
-#include <algorithm>
 #include <sys/socket.h>
 
 #include <cerrno>
@@ -225,9 +224,7 @@ void UdpArm::drainStates() {
       ++counters_.receive_errors;
       return;
     }
-    // A datagram longer than the buffer (one byte longer than any message) arrives truncated;
-    // decoding what arrived judges its header first and then calls it long, as for any other.
-    const std::size_t size = std::min(static_cast<std::size_t>(n), receive_buffer_.size());
+    const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
     armwire::StateMessage message;
     const DropReason reason = armwire::decode(wire::ConstBytes(receive_buffer_).first(size), message);
     if (reason != DropReason::kNone) {

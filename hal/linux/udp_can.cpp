@@ -55,7 +55,7 @@ bool UdpCanTransport::receive(Frame& frame) {
       ++counters_.foreign;
       continue;
     }
-    const std::size_t size = std::min(static_cast<std::size_t>(n), receive_buffer_.size());
+    const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
     Frame in;
     const udpcan::DropReason reason = udpcan::decode(wire::ConstBytes(receive_buffer_).first(size), in);
     if (reason != udpcan::DropReason::kNone) {

@@ -1,6 +1,5 @@
 #include "hal/linux/udp_link.h"
 
-#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <stdexcept>
@@ -112,9 +111,7 @@ void UdpLink<Interface>::drain(Nanoseconds now) {
       ++counters_.receive_errors;
       break;
     }
-    // A datagram longer than the buffer (one byte longer than any message) arrives truncated;
-    // decoding what arrived judges its header first and then calls it long, as for any other.
-    const std::size_t size = std::min(static_cast<std::size_t>(n), receive_buffer_.size());
+    const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
     linkwire::Message<In> message;
     const DropReason reason = linkwire::decode(wire::ConstBytes(receive_buffer_).first(size), message);
     if (reason != DropReason::kNone) {

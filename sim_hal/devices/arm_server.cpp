@@ -173,9 +173,7 @@ void ArmServer::receiveCommands() {
   for (int i = 0; i < kMaxCommandsPerCycle; ++i) {
     const long n = teleloco::net::receiveDatagram(udp_.get(), udp_buffer_);
     if (n < 0) return;  // none pending (or an error: the cycle goes on without)
-    // A datagram longer than the buffer (one byte longer than any message) arrives truncated;
-    // decoding what arrived judges its header first and then calls it long, as for any other.
-    const std::size_t size = std::min(static_cast<std::size_t>(n), udp_buffer_.size());
+    const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
     aw::CommandMessage command;
     const DropReason reason = aw::decode(ConstBytes(udp_buffer_).first(size), command);
     if (reason != DropReason::kNone) {

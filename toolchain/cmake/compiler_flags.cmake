@@ -15,8 +15,9 @@ target_compile_options(teleloco_flags INTERFACE
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
   -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
 # No fused multiply-add unless the source says so: g++ contracts a*b+c into one FMA by default in
-# C++ where the target has it (aarch64 does, x86-64's baseline does not), and then the robot's
-# arm64 computer would compute other numbers than the host's tests proved (tests/cross).
+# C++ where the target has it (aarch64 does, x86-64's baseline does not), and the robot's arm64
+# computer would round our scalar code differently from the host's tests. Eigen's NEON products
+# fuse by their own intrinsics regardless (tests/cross/same_numbers.sh measures what is left).
 target_compile_options(teleloco_flags INTERFACE -ffp-contract=off)
 if(TELELOCO_WERROR)
   target_compile_options(teleloco_flags INTERFACE -Werror)
