@@ -19,7 +19,7 @@ export HIL_TIME_SCALE=${HIL_TIME_SCALE:-0.1}
 export HIL_FAULT_AT=${HIL_FAULT_AT:-25} HIL_FAULT_FOR=${HIL_FAULT_FOR:-10}
 export HIL_WORLD_ARGS=${HIL_WORLD_ARGS:---path-turns 0.5}
 status=0
-for fault in kill-station kill-robot kill-world emcy loss30 delay100; do
+for fault in kill-station kill-robot kill-world emcy loss30 delay100 stall-world; do
   HIL_FAULT=$fault bash "$repo/toolchain/hil-run.sh" path-tracking arm "$out/$fault" || status=1
 done
 python3 "$repo/toolchain/hil/fault_table.py" "$out" | tee "$out/fault_table.md"

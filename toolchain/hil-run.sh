@@ -29,7 +29,9 @@
 #   HIL_FAULT       a fault to inject (toolchain/hil-faults.sh measures them): kill-station,
 #                   kill-robot, kill-world, emcy (the world raises an EMCY on a drive), loss30
 #                   (30 % loss on the link, netem), delay100 (100 ms of program time more each
-#                   way on the link: netem's real-time delay is 100 ms / HIL_TIME_SCALE)
+#                   way on the link: netem's real-time delay is 100 ms / HIL_TIME_SCALE),
+#                   stall-world (the world stopped, SIGSTOP, for HIL_STALL_MS of program time,
+#                   default 100, then SIGCONT: every device at once, as a hung machine)
 #   HIL_FAULT_AT    wall seconds after the experiment starts (default 10)
 #   HIL_FAULT_FOR   wall seconds the fault lasts and is watched before everything stops (default 10)
 # With a fault the run ends after HIL_FAULT_FOR; the verdict is then only that the survivors
@@ -126,6 +128,11 @@ if [ -n "$fault" ]; then
     kill-robot) kill -KILL "$robot" ;;
     kill-world) kill -KILL "$world" ;;
     emcy) kill -USR1 "$world" ;;
+    stall-world) # every device stops at once for HIL_STALL_MS of the programs' time, then goes on
+      stall_s=$(awk -v ms="${HIL_STALL_MS:-100}" -v scale="${HIL_TIME_SCALE:-1}" 'BEGIN { print ms / 1000 / scale }')
+      kill -STOP "$world"
+      sleep "$stall_s"
+      kill -CONT "$world" ;;
     loss30) netem loss 30% || no_netem ;;
     delay100) # 100 ms of the programs' time: netem's delay is real time, so divided by the scale
       netem delay "$(python3 -c "print(round(100 / ${HIL_TIME_SCALE:-1}))")ms" || no_netem ;;
@@ -172,7 +179,7 @@ fi
 "$teleloco" sim --experiment "$experiment" --interface "$interface" --seed "${HIL_SEED:-1}" --no-plots \
   --out "$out/sim" ${HIL_WORLD_ARGS:-} > "$out/sim.out" 2>&1 || echo "hil-run.sh: teleloco sim failed" >> "$out/sim.out"
 
-verdict=$(python3 - "$out" "$world_status" "$robot_status" "$station_status" << 'EOF'
+verdict=$(PYTHONPATH="$repo/toolchain/hil" python3 - "$out" "$world_status" "$robot_status" "$station_status" << 'EOF'
 import json, os, re, sys
 out, world, robot, station = sys.argv[1], *map(int, sys.argv[2:5])
 problems = []
@@ -187,13 +194,8 @@ def compare(hil, sim):
             problems.append(f"T_task {hil['t_task']:.1f} s is not within 40 % of the simulation's {sim['t_task']:.1f} s")
     elif abs(hil["touches"] - sim["touches"]) > 3:
         problems.append(f"{hil['touches']} touches against the simulation's {sim['touches']} (more than 3 apart)")
-def load(name):
-    try:
-        return json.load(open(f"{out}/{name}"))
-    except (OSError, ValueError) as e:
-        problems.append(f"{name}: {e}")
-        return {}
-metrics, r, s = load("metrics.json"), load("robot-summary.json"), load("station-summary.json")
+from outputs import load_json
+metrics, r, s = (load_json(out, n, problems) for n in ("metrics.json", "robot-summary.json", "station-summary.json"))
 if world: problems.append(f"world exited {world}")
 if robot: problems.append(f"robot exited {robot}")
 if station: problems.append(f"station exited {station}")
@@ -208,7 +210,7 @@ if os.environ.get("HIL_REALTIME") == "required":
             said = ""
         if not re.search(rf"teleloco {program}: SCHED_FIFO \d+ .*, memory locked,", said):
             problems.append(f"{program} did not report SCHED_FIFO and locked memory")
-sim = load("sim/metrics.json")
+sim = load_json(out, "sim/metrics.json", problems)
 if metrics.get("metrics") and sim.get("metrics"): compare(metrics["metrics"], sim["metrics"])
 print("; ".join(problems) if problems else "ok: " + json.dumps(metrics.get("metrics", {})) + " (simulation: " + json.dumps(sim.get("metrics", {})) + ")")
 EOF

@@ -36,14 +36,17 @@ struct RobotArguments {
 /// The end-of-run summary a HIL script reads (and a person, in the terminal).
 void writeSummary(const std::string& path, const exec::RobotSystem& robot, const exec::LoopTiming& timing,
                   std::uint64_t ticks, std::uint64_t late, const hal::UdpArm& arm, const hal::Cia402Base& base,
-                  const hal::UdpRobotLink& link) {
+                  const hal::UdpRobotLink& link, const exec::RobotSettings& settings) {
   const nlohmann::json summary = {{"ticks", ticks},
+                                  {"stale_timeout_s", hal::toSeconds(settings.stale_timeout)},
                                   {"unpaced_ticks", late},
                                   {"faults_seen", robot.faultsSeen()},
                                   {"faults_at_end", robot.faults()},
                                   {"link_state_at_end", int(robot.linkState())},
                                   {"dropped_records", robot.droppedRecords()},
                                   {"arm_states_lost", arm.counters().states_lost},
+                                  {"arm_link_lost", arm.counters().link_lost},
+                                  {"arm_longest_gap_s", hal::toSeconds(arm.counters().longest_gap)},
                                   {"base_fault", int(base.fault())},
                                   {"link_received", link.counters().received},
                                   {"link_round_trip_s", link.quality().round_trip},
@@ -66,18 +69,21 @@ int runRobotLoop(const RobotArguments& arguments, const programs::RobotConfig& c
   const int base_divider = static_cast<int>(config.base.cycle / hal::kMillisecond);
   exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks> executive(
       clock, robot, exec::RobotSystem::frameTable(base_divider), hal::kMillisecond, &hal::monotonicNow);
-  std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
-  robot.start();
+  // The writer thread and the control thread's scheduling before the bring-up: once the arm is
+  // in torque control it wants a command every period, and a thread created then (its stack
+  // faulted in whole under mlockall) or a message printed can take longer than its 20 missed
+  // commands (a station that started its thread after its arm saw the leader's reflex).
   writer.start();
   programs::enterRealtimeLoop("robot", config.realtime, realtime);
-  std::cerr << "teleloco robot: running\n";
+  std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
+  robot.start();
   const programs::PacedRun run =
       programs::runPacedByArm(executive, arm, config.time.time_scale, [&] { return robot.finished(); });
   const std::uint64_t ticks = run.ticks;
   robot.stop();  // outputs safe first, then the files
   writer.stop();
   writeSummary(arguments.out + "/robot-summary.json", robot, executive.loopTiming(), ticks, run.unpaced, arm, base,
-               link);
+               link, config.control);
   std::cerr << "teleloco robot: " << exec::summaryLine("wake-up latency", executive.loopTiming().wake) << "\n"
             << "teleloco robot: " << exec::summaryLine("tick", executive.loopTiming().execution) << '\n';
   std::cerr << "teleloco robot: stopped" << (programs::stopSignal() ? " by a signal" : "") << " after " << ticks

@@ -136,14 +136,23 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
                               exec::StationDevices{link, keys.get(), mouse.get(), leader.get()});
   exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive(
       clock, station, exec::StationSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
-  std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
-  station.start();
   programs::StopCondition stop(clock, config.duration);
   hal::LatestValue<StationSnapshot> published;
   std::atomic<bool> done{false};
-  std::thread status(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
-                     config.status_line);
+  // The status thread and the scheduling before the bring-up, as the robot's (robot_program.cpp);
+  // the thread is joined however this function leaves (a bring-up that throws included).
+  struct StatusThread {
+    std::atomic<bool>& done;
+    std::thread thread;
+    ~StatusThread() {
+      done = true;
+      if (thread.joinable()) thread.join();
+    }
+  } status{done, std::thread(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
+                             config.status_line)};
   programs::enterRealtimeLoop("station", config.realtime, realtime);
+  std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
+  station.start();
   StationTicker ticker{executive, station, link, clock, stop, published};
   std::uint64_t late = 0, ticks = 0;
   if (leader) {  // the leader arm paces the loop, as the follower paces the robot's
@@ -156,12 +165,17 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
   }
   station.stop();  // the leader's output safe first, then the files
   done = true;
-  status.join();
-  const nlohmann::json summary = {{"ticks", ticks},
-                                  {"late_ticks", late},
-                                  {"faults_seen", station.faultsSeen()},
-                                  {"link_received", link.counters().received},
-                                  {"timing", exec::toJson(executive.loopTiming())}};
+  status.thread.join();
+  nlohmann::json summary = {{"ticks", ticks},
+                            {"stale_timeout_s", hal::toSeconds(config.control.stale_timeout)},
+                            {"late_ticks", late},
+                            {"faults_seen", station.faultsSeen()},
+                            {"link_received", link.counters().received},
+                            {"timing", exec::toJson(executive.loopTiming())}};
+  if (leader) {
+    summary["leader_link_lost"] = leader->counters().link_lost;
+    summary["leader_longest_gap_s"] = hal::toSeconds(leader->counters().longest_gap);
+  }
   std::ofstream(arguments.out + "/station-summary.json") << summary.dump(2) << '\n';
   std::cerr << "teleloco station: " << exec::summaryLine("wake-up latency", executive.loopTiming().wake) << "\n"
             << "teleloco station: " << exec::summaryLine("tick", executive.loopTiming().execution) << '\n';

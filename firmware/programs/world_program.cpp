@@ -206,10 +206,25 @@ nlohmann::json armJson(const sim::ArmServer& server) {
           {"clipped", c.clipped},           {"states_sent", c.states_sent},         {"mode", int(server.mode())}};
 }
 
+/// What the world's loop counted, for metrics.json.
+struct WorldLoopCounts {
+  std::uint64_t ticks = 0;  ///< experiment ticks (physics steps of 1 ms)
+  std::uint64_t late = 0;   ///< loop rounds that started past their deadline
+  /// The longest time between two rounds of arm states, in the programs' time: a stall of the
+  /// world (its machine's) that reaches the controllers' stale timeout makes them fault, rightly.
+  hal::Nanoseconds longest_gap = 0;
+  hal::Nanoseconds longest_gap_end = 0;  ///< when the longest gap ended (the programs' time)
+  /// The longest round of the loop's own work (commands, physics, states; no sleep): a gap much
+  /// longer than it was the machine's, not the world's.
+  hal::Nanoseconds longest_round = 0;
+  double wall = 0.0;        ///< wall time since the loop began [s]
+  bool timed_out = false;   ///< the controllers did not take the arms within connect_timeout
+};
+
 void writeMetrics(const WorldArguments& arguments, const simrun::ExperimentOptions& options,
                   const programs::WorldConfig& config, const simrun::SimExperiment& experiment,
                   const sim::ArmServer& follower, const sim::ArmServer* leader, const WorldEvents& events,
-                  std::uint64_t ticks, std::uint64_t late, double wall, bool timed_out) {
+                  const WorldLoopCounts& counts) {
   nlohmann::json j;
   j["experiment"] = simrun::toString(options.experiment);
   j["interface"] = simrun::toString(options.interface);
@@ -221,13 +236,16 @@ void writeMetrics(const WorldArguments& arguments, const simrun::ExperimentOptio
                 {"approach_scale", options.length.approach_scale}};
   j["time_scale"] = config.time.time_scale;
   j["sim_seconds"] = experiment.time();
-  j["wall_seconds"] = wall;
-  j["ticks"] = ticks;
-  j["late_ticks"] = late;
+  j["wall_seconds"] = counts.wall;
+  j["ticks"] = counts.ticks;
+  j["late_ticks"] = counts.late;
+  j["longest_gap_s"] = hal::toSeconds(counts.longest_gap);
+  j["longest_gap_end_s"] = hal::toSeconds(counts.longest_gap_end);
+  j["longest_round_s"] = hal::toSeconds(counts.longest_round);
   j["follower_arm"] = armJson(follower);
   if (leader) j["leader_arm"] = armJson(*leader);
   j["stopped_by_signal"] = programs::stopRequested();
-  j["connect_timed_out"] = timed_out;
+  j["connect_timed_out"] = counts.timed_out;
   j["events"] = events.json();
   // Written whole, then renamed: a reader never sees half a file.
   const std::string path = arguments.out + "/metrics.json";
@@ -284,15 +302,15 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
   const auto wall_start = std::chrono::steady_clock::now();
   hal::Nanoseconds deadline = clock.now();
   bool running = false;
-  std::uint64_t ticks = 0, late = 0;
-  bool timed_out = false;
+  WorldLoopCounts counts;
+  hal::Nanoseconds last_states = -1;
   // After the experiment the world goes on (physics only, the operator's hands off) until it is
   // told to stop, so the controllers are stopped first and never see their hardware vanish.
   bool done = false;
-  double wall = 0.0;
   WorldEvents events;
   NoticePrinter notices(experiment, arguments.linger);
   while (!programs::stopRequested()) {
+    const hal::Nanoseconds round_start = clock.now();
     follower.applyCommands();
     if (leader) leader->applyCommands();
     if (!running && controlled()) {
@@ -302,11 +320,11 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
     if (running && !done) {
       for (int i = 0; i < substeps; ++i) experiment.step();
       if (inputs) inputs->forward(rig.mouse(), rig.keys(), clock.now());
-      ++ticks;
+      ++counts.ticks;
     } else if (done) {
       for (int i = 0; i < substeps; ++i) world.step();
     } else if (hal::toSeconds(clock.now()) > config.connect_timeout) {  // its time: the bring-ups scale too
-      timed_out = true;
+      counts.timed_out = true;
       break;
     }
     if (programs::takeFaultRequest()) {
@@ -316,31 +334,39 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
     }
     drives.step(clock.now());
     events.observe(hal::toSeconds(clock.now()), follower, leader ? &*leader : nullptr, drives);
-    follower.sendState(clock.now());
-    if (leader) leader->sendState(clock.now());
+    const hal::Nanoseconds states_sent = clock.now();
+    follower.sendState(states_sent);
+    if (leader) leader->sendState(states_sent);
+    // While the controllers have the arms (the bring-ups before wait on TCP, as they may).
+    if (running && !done) {
+      if (last_states >= 0 && states_sent - last_states > counts.longest_gap) {
+        counts.longest_gap = states_sent - last_states;
+        counts.longest_gap_end = states_sent;
+      }
+      counts.longest_round = std::max(counts.longest_round, clock.now() - round_start);
+    }
+    last_states = states_sent;
     if (running && !done && experiment.finished()) {
       done = true;
-      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-      writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
-                   timed_out);
-      notices.tell({WorldNotice::kExperimentDone, experiment.time(), wall, late});
+      counts.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, counts);
+      notices.tell({WorldNotice::kExperimentDone, experiment.time(), counts.wall, counts.late});
       if (!arguments.linger) break;
     }
     deadline += hal::kMillisecond;
-    if (clock.now() > deadline) ++late;
+    if (clock.now() > deadline) ++counts.late;
     clock.sleepUntil(deadline);
   }
   notices.finish();
   {  // at exit too: the events after the experiment (a fault injected late) are in it
-    if (!done) wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, ticks, late, wall,
-                 timed_out);
+    if (!done) counts.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, counts);
   }
   // The ground truth at 100 Hz and the plots of teleloco sim from it, after the loop.
   std::string problem = experiment.truthTrace().writeCsv(arguments.out + "/world.csv");
   if (problem.empty()) problem = simrun::drawPlots(arguments.out, "world.csv", options.experiment, rig.layout(), false);
   if (!problem.empty()) std::cerr << "teleloco world: plots not drawn: " << problem << '\n';
-  if (timed_out) {
+  if (counts.timed_out) {
     std::cerr << "teleloco world: the controllers did not take the arms within " << config.connect_timeout
               << " s\n";
     return kExitDeviceError;

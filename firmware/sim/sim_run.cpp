@@ -60,8 +60,12 @@ SimRun::SimRun(const SimOptions& options) : options_(options) {
     paced_clock_ = std::make_unique<sim::PacedClock>(*clock_, wall_clock_);
     executive_clock_ = paced_clock_.get();
   }
-  follower_ = std::make_unique<sim::SimArm>(rig_->world(), sim::ArmSide::kFollower, *clock_);
-  if (arm) leader_ = std::make_unique<sim::SimArm>(rig_->world(), sim::ArmSide::kLeader, *clock_);
+  follower_plant_ = std::make_unique<sim::WorldArmPlant>(rig_->world(), *model_, sim::ArmSide::kFollower);
+  follower_ = std::make_unique<sim::SimArm>(*follower_plant_, sim::ArmSide::kFollower, *clock_);
+  if (arm) {
+    leader_plant_ = std::make_unique<sim::WorldArmPlant>(rig_->world(), *model_, sim::ArmSide::kLeader);
+    leader_ = std::make_unique<sim::SimArm>(*leader_plant_, sim::ArmSide::kLeader, *clock_);
+  }
   base_ = std::make_unique<sim::SimBase>(rig_->world(), *clock_);
   link_ = std::make_unique<sim::LoopbackLink>(options.link_latency);
   ring_ = std::make_unique<exec::TelemetryRing>();

@@ -20,6 +20,7 @@
 #include "firmware/teleop/station_system.h"
 #include "sim_hal/devices/loopback_link.h"
 #include "sim_hal/devices/sim_arm.h"
+#include "sim_hal/devices/world_arm_plant.h"
 #include "sim_hal/devices/paced_clock.h"
 #include "sim_hal/devices/sim_base.h"
 #include "hal/linux/realtime_clock.h"
@@ -116,6 +117,8 @@ class SimRun {
   hal::RealTimeClock wall_clock_;
   std::unique_ptr<sim::PacedClock> paced_clock_;
   hal::Clock* executive_clock_ = nullptr;
+  std::unique_ptr<sim::WorldArmPlant> follower_plant_;
+  std::unique_ptr<sim::WorldArmPlant> leader_plant_;
   std::unique_ptr<sim::SimArm> follower_;
   std::unique_ptr<sim::SimArm> leader_;
   std::unique_ptr<sim::SimBase> base_;

@@ -62,6 +62,8 @@ void RobotSystem::start() {
   }
   updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
   follower_.reset(follower_data_.q, toVec(follower_state_.tau_measured));
+  follower_released_ = false;
+  follower_command_ = {};
   reference_.anchor(follower_data_.oMtip);
   odometry_ = settings_.base_start;
   // The watches start with the first tick, not here: the bring-ups before it take time (the
@@ -109,6 +111,7 @@ void RobotSystem::readDevices(hal::Nanoseconds now) {
                   now - follower_state_.stamp <= settings_.stale_timeout && finite(follower_state_.q) &&
                   finite(follower_state_.dq);
   fault(ok, kFaultFollowerState);
+  fault(!follower_released_, kFaultFollowerReleased);
   // The overrun policy: a tick is late when it starts past 1.5 periods while the arm kept its pace
   // (its state ids, its own milliseconds, advanced by more than one: we missed its cycles). When
   // the arm itself was slow — ids advancing by one, as in an emulated HIL world that falls behind
@@ -160,6 +163,16 @@ void RobotSystem::receiveCommand(hal::Nanoseconds now) {
 }
 
 void RobotSystem::followerControl(hal::Nanoseconds) {
+  // Holding the arm under impedance needs its state: on one that cannot be trusted the torques
+  // would be computed for where the arm was and applied wherever it is now (a world that stalled
+  // and went on swung the arm into its limits that way). So the arm is released to its own
+  // holding, on its own live state; the last good torque goes with the release, once.
+  follower_released_ = follower_released_ || (faults_now_ & kFaultFollowerState) != 0;
+  if (follower_released_) {
+    follower_command_.release = true;
+    follower_command_.sequence = follower_state_.sequence;
+    return;
+  }
   const bool hold = !moving_ || faults_now_ != 0;
   const VecN& tau = follower_.update(follower_data_, reference_.reference(), hold, dt_);
   fault(follower_.fault() != FollowerFault::kSolver, kFaultSolver);

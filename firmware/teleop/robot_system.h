@@ -9,7 +9,9 @@
 /// the graded loss policy (LinkSupervisor): past T1 without a command it holds (the base ramps
 /// to zero, the arm holds its pose under impedance, q_d frozen); past T2, or on any fault, it is
 /// in the safe state (the same outputs, reported as a fault); once the cause is gone and commands
-/// are fresh, nothing moves until the operator re-engages, which anchors anew.
+/// are fresh, nothing moves until the operator re-engages, which anchors anew. One fault has an
+/// output of its own: a follower state that cannot be trusted (missing, repeated, stale, faulted,
+/// not finite) leaves no loop to close, so the arm is released to its own holding for good.
 
 #include <array>
 
@@ -37,6 +39,9 @@ enum SupervisorFault : std::uint32_t {
   kFaultTorque = 1u << 5,         ///< a non-finite torque command was caught
   kFaultWrite = 1u << 6,          ///< a device refused a command
   kFaultOverrun = 1u << 7,        ///< more late ticks in a row than the overrun limit
+  /// The follower arm was handed to its own holding when its state could not be trusted; it
+  /// stays there until the robot starts again (as the vendor's arm after a communication violation).
+  kFaultFollowerReleased = 1u << 8,
 };
 
 struct RobotDevices {
@@ -132,6 +137,7 @@ class RobotSystem {
   bool have_command_ = false;
   std::uint32_t anchored_epoch_ = 0;
   bool moving_ = false;
+  bool follower_released_ = false;  ///< the arm holds itself: no torque is computed or sent again
   OperatorReference reference_;
 
   // The follower and the base.

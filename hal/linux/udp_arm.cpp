@@ -2,6 +2,7 @@
 
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <stdexcept>
@@ -236,9 +237,11 @@ void UdpArm::drainStates() {
       continue;
     }
     recordIds(message.id);
+    const Nanoseconds now = clock_.now();
+    if (have_state_) counters_.longest_gap = std::max(counters_.longest_gap, now - last_arrival_);
     newest_ = message;
     have_state_ = true;
-    last_arrival_ = clock_.now();
+    last_arrival_ = now;
     newest_arrival_realtime_ = arrival;
     ++counters_.states_accepted;
   }
@@ -274,6 +277,7 @@ Status UdpArm::write(const ArmCommand& command) {
   if (!lifecycle_.active()) return Status::kError;
   armwire::CommandMessage message;
   message.echo = command.sequence;
+  message.flags = command.release ? armwire::kFlagFinished : 0;
   for (std::size_t i = 0; i < message.tau.size(); ++i) {
     if (!std::isfinite(command.tau[i])) {
       ++counters_.commands_refused;  // the arm keeps its last torque; the safety stage decides

@@ -49,6 +49,7 @@ struct UdpArmCounters {
   std::uint64_t commands_refused = 0;        ///< non-finite torque: not sent
   std::uint64_t send_errors = 0;             ///< EAGAIN, ENOBUFS, …: counted, never waited on
   std::uint64_t link_lost = 0;               ///< times kFaultLinkLost was raised
+  Nanoseconds longest_gap = 0;               ///< the longest time between two states accepted
 };
 
 class UdpArm final : public LifecycleDevice<Arm> {

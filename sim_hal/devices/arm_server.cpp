@@ -207,9 +207,7 @@ void ArmServer::applyCommands() {
   errors_ &= ~aw::kErrorTorqueLimit;  // a per-cycle bit
   bool finished = false;
   if (mode_ == aw::ArmMode::kTorque && started_) {
-    hal::JointArray q, dq, tau;  // nothing answers yet: hold until the first command
-    plant_.sample(q, dq, tau);
-    plant_.holdingTorque(q, tau_);
+    hold_.torque(plant_, tau_);  // nothing answers yet: hold until the first command
   } else if (mode_ == aw::ArmMode::kTorque) {
     ++counters_.torque_cycles;
     commands_.record(fresh_);
@@ -217,6 +215,7 @@ void ArmServer::applyCommands() {
       ++counters_.fresh_commands;
       missed_in_row_ = 0;
       last_applied_echo_ = candidate_.echo;
+      hold_.release();
       bool clipped = false;
       for (std::size_t i = 0; i < tau_.size(); ++i) {
         const double limit = settings_.tau_max[i];
@@ -233,11 +232,7 @@ void ArmServer::applyCommands() {
       if (++missed_in_row_ >= settings_.lost_command_limit) enterReflex();
     }
   }
-  if (mode_ != aw::ArmMode::kTorque) {
-    hal::JointArray q, dq, tau;
-    plant_.sample(q, dq, tau);
-    plant_.holdingTorque(q, tau_);
-  }
+  if (mode_ != aw::ArmMode::kTorque) hold_.torque(plant_, tau_);
   plant_.apply(tau_);
   if (finished) mode_ = aw::ArmMode::kIdle;
 }

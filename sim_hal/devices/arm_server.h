@@ -4,7 +4,7 @@
 /// in front of a simulated arm. It accepts one controller on TCP (version check, start / stop /
 /// reset requests), streams the state over UDP every cycle and applies the newest fresh
 /// command; a missing command reuses the last torque, `lost_command_limit` missing in a row
-/// trigger the reflex (holding torque, communication-constraints error) until reset. Its clock
+/// trigger the reflex (its own holding, ArmHold; communication-constraints error) until reset. Its clock
 /// is the world's: the caller runs one cycle per arm millisecond and steps the physics between
 /// applyCommands() and sendState(). Nothing in a cycle blocks or allocates.
 
@@ -18,18 +18,9 @@
 #include "hal/linux/arm_wire.h"
 #include "hal/linux/socket.h"
 #include "hal/linux/success_window.h"
+#include "sim_hal/devices/arm_plant.h"
 
 namespace teleloco::sim {
-
-/// The arm behind the server: what it measures, what it is told to apply, and the torque with
-/// which it holds itself (gravity; its joints' damping acts on their own).
-class ArmPlant {
- public:
-  virtual ~ArmPlant() = default;
-  virtual void sample(hal::JointArray& q, hal::JointArray& dq, hal::JointArray& tau_measured) = 0;
-  virtual void apply(const hal::JointArray& tau) = 0;
-  virtual void holdingTorque(const hal::JointArray& q, hal::JointArray& tau) = 0;
-};
 
 struct ArmServerSettings {
   std::string address = "127.0.0.1";           ///< bind address of both sockets
@@ -107,6 +98,7 @@ class ArmServer {
   bool fresh_ = false;
   bool started_ = false;         ///< torque control began this cycle: no state has asked for a command yet
   hal::JointArray tau_{};        ///< applied this cycle [N·m]
+  ArmHold hold_;                 ///< its own holding whenever no command drives it
   int missed_in_row_ = 0;
 
   teleloco::wire::SuccessWindow commands_;  // of the last 100 torque cycles, which had a fresh command

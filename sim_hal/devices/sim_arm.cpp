@@ -2,13 +2,19 @@
 
 namespace teleloco::sim {
 
+hal::Status SimArm::activate() {
+  released_ = false;
+  hold_.release();
+  return lifecycle_.activate();
+}
+
 hal::Status SimArm::deactivate() {
-  applyTorque(VecN::Zero());
+  applyZero();
   return lifecycle_.deactivate();
 }
 
 void SimArm::onError() {
-  applyTorque(VecN::Zero());
+  applyZero();
   lifecycle_.fault();
 }
 
@@ -17,34 +23,28 @@ hal::Status SimArm::read(hal::ArmState& state) {
     state.faults |= hal::kFaultNotActive;
     return hal::Status::kError;
   }
-  const bool follower = side_ == ArmSide::kFollower;
-  const VecN& q = follower ? world_.followerQ() : world_.leaderQ();
-  const VecN& qd = follower ? world_.followerQd() : world_.leaderQd();
-  const VecN& tau = follower ? world_.followerTorque() : world_.leaderTorque();
-  for (int i = 0; i < hal::kArmJoints; ++i) {
-    state.q[std::size_t(i)] = q(i);
-    state.dq[std::size_t(i)] = qd(i);
-    state.tau_measured[std::size_t(i)] = tau(i);
-  }
+  plant_.sample(state.q, state.dq, state.tau_measured);
   state.stamp = clock_.now();
   // The world's millisecond, as the real arm's state ids: a gap shows the reader missed cycles.
   state.sequence = 1 + static_cast<std::uint64_t>(clock_.now() / hal::kMillisecond);
-  state.faults = hal::kFaultNone;
+  state.faults = released_ ? hal::kFaultDriveError : hal::kFaultNone;
   return hal::Status::kOk;
 }
 
 hal::Status SimArm::write(const hal::ArmCommand& command) {
   if (!lifecycle_.active()) return hal::Status::kError;
-  applyTorque(Eigen::Map<const VecN>(command.tau.data()));
+  released_ = released_ || command.release;
+  if (!released_) {
+    plant_.apply(command.tau);
+    return hal::Status::kOk;
+  }
+  // Its own holding from this step on, on its own state.
+  hal::JointArray tau{};
+  hold_.torque(plant_, tau);
+  plant_.apply(tau);
   return hal::Status::kOk;
 }
 
-void SimArm::applyTorque(const VecN& tau) {
-  if (side_ == ArmSide::kFollower) {
-    world_.setFollowerTorque(tau);
-  } else {
-    world_.setLeaderTorque(tau);
-  }
-}
+void SimArm::applyZero() { plant_.apply(hal::JointArray{}); }
 
 }  // namespace teleloco::sim

@@ -1,5 +1,7 @@
 #include "sim_hal/devices/world_arm_plant.h"
 
+#include <numbers>
+
 #include "control/model/dynamics.h"
 #include "control/model/kinematics.h"
 
@@ -28,10 +30,15 @@ void WorldArmPlant::apply(const hal::JointArray& tau) {
   }
 }
 
-void WorldArmPlant::holdingTorque(const hal::JointArray& q, hal::JointArray& tau) {
-  forwardKinematics(model_, data_, Eigen::Map<const VecN>(q.data()));
+void WorldArmPlant::holdingTorque(const hal::JointArray& q, const hal::JointArray& dq,
+                                  const hal::JointArray& q_hold, hal::JointArray& tau) {
+  const Eigen::Map<const VecN> position(q.data()), velocity(dq.data()), hold(q_hold.data());
+  forwardKinematics(model_, data_, position);
   computeGravity(model_, data_);
-  copy(data_.g, tau);
+  computeInertiaMatrix(model_, data_);
+  const double omega = 2.0 * std::numbers::pi * kHoldHz;
+  const VecN servo = omega * omega * (hold - position) - 2.0 * omega * velocity;
+  copy(data_.g + data_.H * servo, tau);
 }
 
 }  // namespace teleloco::sim

@@ -1,12 +1,12 @@
 #pragma once
 /// @file world_arm_plant.h
-/// One of the world's arms as the plant behind an ArmServer: it measures q, q̇ and the applied
-/// torque, takes torque commands, and holds itself against gravity with the controller's own
-/// model (the world's joints add their viscous damping).
+/// One of the world's arms as the plant behind an ArmServer or a SimArm: it measures q, q̇ and
+/// the applied torque, takes torque commands, and holds itself with the controller's own model
+/// (the world's joints add their viscous damping).
 
 #include "control/model/data.h"
 #include "control/model/model.h"
-#include "sim_hal/devices/arm_server.h"
+#include "sim_hal/devices/arm_plant.h"
 #include "sim_hal/devices/sim_arm.h"
 #include "sim_hal/world/world.h"
 
@@ -18,7 +18,13 @@ class WorldArmPlant final : public ArmPlant {
 
   void sample(hal::JointArray& q, hal::JointArray& dq, hal::JointArray& tau_measured) override;
   void apply(const hal::JointArray& tau) override;
-  void holdingTorque(const hal::JointArray& q, hal::JointArray& tau) override;
+  /// g(q) + H(q) (ω² (q_hold − q) − 2ω q̇): a critically damped servo of kHoldHz in the arm's own
+  /// inertia, so every joint, shoulder to wrist, settles alike (joint gains of a real arm's
+  /// size — the vendor example's K = 600, D = 50 — made the ODE wrist, which has no motor
+  /// inertia, unstable at 1 kHz).
+  void holdingTorque(const hal::JointArray& q, const hal::JointArray& dq, const hal::JointArray& q_hold,
+                     hal::JointArray& tau) override;
+  static constexpr double kHoldHz = 5.0;
 
  private:
   World& world_;

@@ -201,7 +201,11 @@ TEST_F(TeleopPairTest, MouseDrivesTheBaseInLocomotionAndTheButtonSwitchesMode) {
   EXPECT_EQ(robot_->faultsSeen(), 0u);
 }
 
-TEST_F(TeleopPairTest, AStaleFollowerStateHoldsThePoseAndStopsTheBase) {
+// A stale follower state leaves no loop to close: the arm is released to its own holding with the
+// last good torque, for good (the state coming back does not take it again), and the base ramps
+// to rest. The CI once saw why: a world that stalled for 100 ms and went on got, before this,
+// torques computed for the pose before the stall and swung the arm into its joint limits.
+TEST_F(TeleopPairTest, AStaleFollowerStateReleasesTheArmForGoodAndStopsTheBase) {
   make(OperatorInterface::kMouse);
   mouse_.state.axes[1] = 350.0;  // drive sideways
   run(1000);
@@ -210,18 +214,27 @@ TEST_F(TeleopPairTest, AStaleFollowerStateHoldsThePoseAndStopsTheBase) {
   follower_.frozen_stamp = clock_.now();
   run(50);
   EXPECT_EQ(robot_->faults() & kFaultFollowerState, 0u) << "within the stale timeout";
+  EXPECT_FALSE(follower_.command.release);
+  const hal::JointArray last_good = follower_.command.tau;
   run(2);
   EXPECT_NE(robot_->faults() & kFaultFollowerState, 0u);
+  EXPECT_TRUE(follower_.command.release) << "released on the tick the state failed";
+  EXPECT_EQ(follower_.command.tau, last_good) << "no torque from a state that cannot be trusted";
+  follower_.frozen = false;  // the states come back: the arm stays with its own holding
   double previous = std::abs(base_.command.wheel_velocity[0]);
   for (int k = 0; k < 2000; ++k) {
     tick();
+    ASSERT_TRUE(follower_.command.release);
+    ASSERT_EQ(follower_.command.tau, last_good);
     const double now = std::abs(base_.command.wheel_velocity[0]);
     EXPECT_LE(now, previous + 1e-12);  // ramps down, never up
     previous = now;
   }
   EXPECT_NEAR(previous, 0.0, 1e-12);
+  EXPECT_EQ(robot_->faults() & kFaultFollowerState, 0u) << "the state's own fault clears with its cause";
+  EXPECT_NE(robot_->faults() & kFaultFollowerReleased, 0u) << "the release does not";
+  EXPECT_FALSE(robot_->moving());
   EXPECT_EQ(last_record_.holding, 1);
-  for (double v : last_record_.qd_star) EXPECT_EQ(v, 0.0);
 }
 
 // The review found the arm's and the base's own fault bits never read.
@@ -238,6 +251,7 @@ TEST_F(TeleopPairTest, TheArmsAndTheBasesOwnFaultBitsAreFaults) {
   run(2);
   EXPECT_NE(robot_->faults() & kFaultBaseState, 0u);
   EXPECT_EQ(robot_->faults() & kFaultFollowerState, 0u) << "faults clear with their cause";
+  EXPECT_NE(robot_->faults() & kFaultFollowerReleased, 0u) << "but an arm released stays released";
 }
 
 // The review found the mouse and key stamps and the leader's sequence unchecked.

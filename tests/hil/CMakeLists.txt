@@ -58,4 +58,14 @@ if(NOT TELELOCO_INSTRUMENTED)
                    bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-run)
   set_tests_properties(HostNetnsRun.path-tracking.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77
                        LABELS host-only)
+  # The same set-up, the world (every device at once) stopped for 100 ms mid-draw: the robot
+  # releases the follower to its own holding on the first state after, and the tip stays put
+  # (toolchain/hil/fault_table.py --check stall-world). Before the release the robot answered
+  # the states after the stall with torques computed for the pose before it.
+  add_test(NAME HostNetnsRun.world-stall.arm
+           COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco> HIL_FAULT=stall-world HIL_FAULT_AT=3
+                   HIL_FAULT_FOR=3 HIL_STALL_MS=100
+                   bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-stall)
+  set_tests_properties(HostNetnsRun.world-stall.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77
+                       LABELS host-only)
 endif()

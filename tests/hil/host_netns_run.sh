@@ -21,7 +21,11 @@
 # Exits 0 only if the experiment completed with the tip on the path (rms error below
 # HOST_NETNS_MAX_E_RMS), neither controller saw a fault (hil-run.sh's verdict) and the relay
 # forwarded both ways losing nothing of its own; 1 otherwise; 77 (ctest's SKIP_RETURN_CODE) if
-# not root or network namespaces / veth are unavailable (nothing was run).
+# not root or network namespaces / veth are unavailable (nothing was run). An attempt in which the
+# hardware stalled (the world's states stopped for the controllers' stale timeout, or stopped
+# reaching a controller for its arm driver's lost-state limit) and the controllers faulted is no
+# verdict on them — they went safe, as they must when an arm stops streaming — and is run again
+# (host_netns_verdict.py); every attempt stalled is a failure.
 #
 # Environment:
 #   TELELOCO            the teleloco to run (default: build/default's)
@@ -29,11 +33,16 @@
 #                          --time-limit 60": the base starts parked at the table, half a turn)
 #   HOST_NETNS_RELAY_ARGS  the link's impairment, relay options (default: 2 % loss and 5 ms + 0–2 ms
 #                          of delay each way)
-#   HOST_NETNS_PRIORITY how the four programs run (default "chrt -f 20": SCHED_FIFO, as a real
-#                       robot's controller would; "" for the default scheduler)
+#   HOST_NETNS_PRIORITY a command the four programs run under (default none: the robot and the
+#                       station put their own control threads on SCHED_FIFO, as deployed; "chrt -f
+#                       20" runs every program whole on SCHED_FIFO, start-up included — docs/hil.md
+#                       says what that cost)
 #   HOST_NETNS_MAX_E_RMS  the largest rms path error of a pass [m] (default 0.05)
-#   HOST_NETNS_TIMEOUT  wall seconds before the run is abandoned (default 300)
+#   HOST_NETNS_TIMEOUT  wall seconds before an attempt is abandoned (default 300)
+#   HOST_NETNS_ATTEMPTS how many times a stalled run is tried (default 3)
 #   HIL_SEED            the synthetic operator's seed (default 1)
+#   HIL_FAULT, HIL_FAULT_AT, HIL_FAULT_FOR, HIL_STALL_MS  a fault to inject, as hil-run.sh; the
+#                       verdict is then `toolchain/hil/fault_table.py --check` (stall-world)
 set -euo pipefail
 
 if [ $# -ne 1 ]; then
@@ -47,8 +56,9 @@ teleloco=${TELELOCO:-$repo/build/default/firmware/teleloco}
 teleloco=$(cd "$(dirname "$teleloco")" && pwd -P)/$(basename "$teleloco")
 timeout_s=${HOST_NETNS_TIMEOUT:-300}
 world_args=${HOST_NETNS_WORLD_ARGS:---approach-scale 0.01 --path-turns 0.5 --time-limit 60}
-priority=${HOST_NETNS_PRIORITY-chrt -f 20}
+priority=${HOST_NETNS_PRIORITY-}
 max_e_rms=${HOST_NETNS_MAX_E_RMS:-0.05}
+attempts=${HOST_NETNS_ATTEMPTS:-3}
 relay_args=${HOST_NETNS_RELAY_ARGS:---ab-loss 2 --ba-loss 2 --ab-delay 5 --ba-delay 5 --ab-jitter 2 --ba-jitter 2}
 
 skip() { echo "host_netns_run.sh: SKIP: $*" >&2; exit 77; }
@@ -200,87 +210,51 @@ esac
 EOF
 chmod +x "$wrapper"
 
-echo "host_netns_run.sh: namespaces $ns_robot ($robot_ip) and $ns_station ($station_ip), relay: $relay_args"
-echo "host_netns_run.sh: load before the run: $(cut -d' ' -f1-3 /proc/loadavg)"
-# The relay in the station's namespace: A on its loopback (the station), B on the veth (the robot).
-# shellcheck disable=SC2086
-ip netns exec "$ns_station" $priority "$teleloco" relay --address 127.0.0.1 --port-a 47231 --target-a 47220 \
-  --address-b "$station_ip" --port-b 47230 --target-address-b "$robot_ip" --target-b 47210 \
-  --seed "${HIL_SEED:-1}" $relay_args > "$out/relay.json" 2> "$out/relay.out" &
-relay=$!
-for _ in $(seq 1 50); do
-  grep -q 'teleloco relay: A ' "$out/relay.out" 2> /dev/null && break
-  kill -0 "$relay" 2> /dev/null || break
-  sleep 0.1
+# One run of the experiment: the relay, then hil-run.sh's three programs, then the verdict
+# (host_netns_verdict.py). Returns 0 (pass), 1 (fail) or 3 (the machine stalled the hardware).
+run_attempt() {
+  echo "host_netns_run.sh: namespaces $ns_robot ($robot_ip) and $ns_station ($station_ip), relay: $relay_args"
+  echo "host_netns_run.sh: load before the run: $(cut -d' ' -f1-3 /proc/loadavg)"
+  # The relay in the station's namespace: A on its loopback (the station), B on the veth (the robot).
+  # shellcheck disable=SC2086
+  ip netns exec "$ns_station" $priority "$teleloco" relay --address 127.0.0.1 --port-a 47231 --target-a 47220 \
+    --address-b "$station_ip" --port-b 47230 --target-address-b "$robot_ip" --target-b 47210 \
+    --seed "${HIL_SEED:-1}" $relay_args > "$out/relay.json" 2> "$out/relay.out" &
+  relay=$!
+  for _ in $(seq 1 50); do
+    grep -q 'teleloco relay: A ' "$out/relay.out" 2> /dev/null && break
+    kill -0 "$relay" 2> /dev/null || break
+    sleep 0.1
+  done
+  kill -0 "$relay" 2> /dev/null || { cat "$out/relay.out"; echo "host_netns_run.sh: the relay did not start"; return 1; }
+
+  local start run_status=0 wall relay_status=0
+  start=$(date +%s.%N)
+  TELELOCO=$wrapper HIL_CONFIG=$out/config HIL_WORLD_ARGS=$world_args HIL_TIMEOUT=$((timeout_s - 40)) \
+    timeout -k 10 "$timeout_s" bash "$repo/toolchain/hil-run.sh" path-tracking arm "$out" || run_status=$?
+  wall=$(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$start" "$(date +%s.%N)")
+
+  kill -TERM "$relay" 2> /dev/null || true
+  for _ in $(seq 1 50); do kill -0 "$relay" 2> /dev/null || break; sleep 0.1; done
+  kill -KILL "$relay" 2> /dev/null || true
+  wait "$relay" || relay_status=$?
+  relay=
+  if [ -n "${HIL_FAULT:-}" ]; then  # a fault's run: the survivors stopped cleanly, and its check
+    [ "$run_status" -eq 0 ] || { echo "host_netns_run.sh: hil-run.sh exited $run_status"; return 1; }
+    python3 "$repo/toolchain/hil/fault_table.py" --check "$HIL_FAULT" "$out"
+    return
+  fi
+  python3 "$repo/tests/hil/host_netns_verdict.py" "$out" "$run_status" "$relay_status" "$wall" "$max_e_rms"
+}
+
+# A stalled attempt is kept (summary-stalled-N.txt) and run again, at most HOST_NETNS_ATTEMPTS
+# times; a pass or a failure ends it.
+for attempt in $(seq 1 "$attempts"); do
+  status=0
+  run_attempt || status=$?
+  [ "$status" -eq 3 ] && [ -z "${HIL_FAULT:-}" ] || exit "$status"
+  cp "$out/summary.txt" "$out/summary-stalled-$attempt.txt"
+  echo "host_netns_run.sh: attempt $attempt of $attempts stalled (above): not a verdict on the controllers"
 done
-kill -0 "$relay" 2> /dev/null || { cat "$out/relay.out"; echo "host_netns_run.sh: the relay did not start"; exit 1; }
-
-start=$(date +%s.%N)
-run_status=0
-TELELOCO=$wrapper HIL_CONFIG=$out/config HIL_WORLD_ARGS=$world_args HIL_TIMEOUT=$((timeout_s - 40)) \
-  timeout -k 10 "$timeout_s" bash "$repo/toolchain/hil-run.sh" path-tracking arm "$out" || run_status=$?
-wall=$(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$start" "$(date +%s.%N)")
-
-kill -TERM "$relay" 2> /dev/null || true
-for _ in $(seq 1 50); do kill -0 "$relay" 2> /dev/null || break; sleep 0.1; done
-kill -KILL "$relay" 2> /dev/null || true
-relay_status=0
-wait "$relay" || relay_status=$?
-relay=
-
-python3 - "$out" "$run_status" "$relay_status" "$wall" "$max_e_rms" << 'EOF'
-import json, sys
-out, run_status, relay_status, wall = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
-max_e_rms = float(sys.argv[5])
-problems = []
-def load(name):
-    try:
-        return json.load(open(f"{out}/{name}"))
-    except (OSError, ValueError) as e:
-        problems.append(f"{name}: {e}")
-        return {}
-metrics, robot, station, relay = (load(n) for n in ("metrics.json", "robot-summary.json",
-                                                     "station-summary.json", "relay.json"))
-if run_status == 124: problems.append("hil-run.sh timed out")
-elif run_status: problems.append(f"hil-run.sh exited {run_status}")
-if relay_status: problems.append(f"the relay exited {relay_status}")
-m = metrics.get("metrics", {})
-if metrics and not m.get("completed"): problems.append("the experiment did not complete")
-# Completed is not enough: the tip must have drawn the circle (the lockstep simulation of this
-# trial: e_rms ≈ 0.9 cm).
-if m.get("completed") and not m.get("e_rms", 1.0) < max_e_rms:
-    problems.append(f"the path's rms error {m.get('e_rms')} m is above {max_e_rms} m")
-if metrics.get("connect_timed_out"): problems.append("the controllers did not connect")
-if robot.get("faults_seen"): problems.append(f"robot faults seen 0x{robot['faults_seen']:x}")
-if station.get("faults_seen"): problems.append(f"station faults seen 0x{station['faults_seen']:x}")
-for d in ("a_to_b", "b_to_a"):
-    c = relay.get(d, {})
-    if relay and not c.get("forwarded"): problems.append(f"the relay forwarded nothing {d}")
-    if c.get("overflow") or c.get("send_failed"): problems.append(f"the relay lost datagrams of its own {d}: {c}")
-
-def unpaced(summary):  # ticks that ran on the clock, not on a fresh arm state (late ones before)
-    return summary.get("unpaced_ticks", summary.get("late_ticks"))
-lines = [f"metrics: {json.dumps(m)}",
-         f"experiment {metrics.get('sim_seconds')} s; world ticks {metrics.get('ticks')}, late "
-         f"{metrics.get('late_ticks')}; robot ticks {robot.get('ticks')}, unpaced {unpaced(robot)}, link round "
-         f"trip {robot.get('link_round_trip_s')} s; station ticks {station.get('ticks')}, unpaced {unpaced(station)}"]
-for arm in ("follower_arm", "leader_arm"):
-    a = metrics.get(arm, {})
-    if a.get("torque_cycles"):
-        lines.append(f"world's {arm.replace('_', ' ')}: {a['torque_cycles']} cycles in torque control, "
-                     f"{a['missed_commands']} without a fresh command "
-                     f"({100.0 * (1 - a['missed_commands'] / a['torque_cycles']):.1f} % fresh), "
-                     f"{a['reflexes']} reflexes")
-for d, name in (("a_to_b", "station→robot (A→B)"), ("b_to_a", "robot→station (B→A)")):
-    c = relay.get(d, {})
-    lost = c.get("dropped_random", 0) + c.get("dropped_burst", 0)
-    share = 100.0 * lost / c["received"] if c.get("received") else 0.0
-    lines.append(f"relay {name}: received {c.get('received')}, forwarded {c.get('forwarded')}, lost {lost} "
-                 f"({share:.2f} %), reordered {c.get('reordered')}, duplicated {c.get('duplicated')}")
-lines.append(f"relay stalls {relay.get('stalls')}; wall {wall} s")
-lines.append("; ".join(problems) if problems else "ok")
-text = "".join(f"host_netns_run.sh: {l}\n" for l in lines)
-print(text, end="")
-open(f"{out}/summary.txt", "w").write(text)
-sys.exit(1 if problems else 0)
-EOF
+echo "host_netns_run.sh: every one of $attempts attempts stalled: this machine cannot hold the hardware's 1 kHz"
+exit 1

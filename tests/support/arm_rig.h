@@ -120,7 +120,10 @@ class HeldPlant final : public sim::ArmPlant {
     tau = applied;
   }
   void apply(const hal::JointArray& tau) override { applied = tau; }
-  void holdingTorque(const hal::JointArray&, hal::JointArray& tau) override { tau.fill(1.0); }
+  void holdingTorque(const hal::JointArray&, const hal::JointArray&, const hal::JointArray&,
+                     hal::JointArray& tau) override {
+    tau.fill(1.0);
+  }
   hal::JointArray applied{};
 };
 

@@ -5,7 +5,8 @@ Each program judges time on its own clock (docs/protocols.md §4), so each delay
 the clock of the side that reacts, from the last thing it received from the side that failed:
 the robot's telemetry carries the age of its newest command and of its newest arm state, the
 station's log the age of its newest status, the world's metrics the times of the arms' last
-commands, their reflexes and the drives' reactions. Usage: fault_table.py DIR (DIR/<fault>/...).
+commands, their reflexes and the drives' reactions. Usage: fault_table.py DIR (DIR/<fault>/...);
+fault_table.py --check FAULT DIR judges one run (exit 1 on a problem; stall-world only).
 """
 import csv
 import json
@@ -14,6 +15,10 @@ import sys
 from pathlib import Path
 
 LOST, HOLDING = 2, 1
+FOLLOWER_RELEASED = 1 << 8  # RobotSystem's kFaultFollowerReleased
+HOLD_WATCH_S = 2.0          # how long the released arm's tip is watched [s]
+HOLD_WITHIN_M = 0.005       # how far a held tip may move meanwhile [m]
+RELEASE_WITHIN_S = 0.05     # the release after the world goes on: its first state answered
 
 
 def rows(path):
@@ -62,7 +67,7 @@ def kill_robot(d):
     released = released - t0 if released >= 0 else None
     stop = world["drive_heartbeat_timeout"] - t0 if world["drive_heartbeat_timeout"] >= 0 else None
     arm = (f"the arm's reflex after {ms(reflex)} without a command" if reflex is not None else
-           f"the arm out of torque control (its own gravity holding and damping) after {ms(released)}: "
+           f"the arm out of torque control (its own holding) after {ms(released)}: "
            "the dead controller's TCP connection closed before its 20 missed commands")
     return ["kill the robot (SIGKILL)",
             f"station: leader in gravity compensation after {ms(lost and lost['status_age'])} without a status",
@@ -92,6 +97,37 @@ def emcy(d):
             ""]
 
 
+def stall_world(d):
+    """The world stopped (SIGSTOP) and went on: returns the row and what a check holds against."""
+    metrics = json.load(open(d / "metrics.json"))
+    gap, gap_end = metrics["longest_gap_s"], metrics["longest_gap_end_s"]
+    released = metrics["events"]["follower_released"]
+    after = released - gap_end if released >= 0 else None
+    truth = rows(d / "world.csv")
+    moved = None
+    if released >= 0:
+        start = first(truth, lambda r: r["time"] >= released)
+        window = [r for r in truth if released <= r["time"] <= released + HOLD_WATCH_S]
+        if start and window:
+            moved = max(sum((r[f"truth_tip{i}"] - start[f"truth_tip{i}"]) ** 2 for i in range(3)) ** 0.5
+                        for r in window)
+    robot = json.load(open(d / "robot-summary.json"))
+    row = [f"stall the world {ms(gap)} (SIGSTOP, SIGCONT)",
+           f"robot: follower state lost; the arm released to its own holding {ms(after)} after the world went on",
+           f"the tip moved {'—' if moved is None else f'{1e3 * moved:.1f} mm'} in the {HOLD_WATCH_S:g} s after",
+           f"robot faults seen 0x{robot.get('faults_seen', 0):x}"]
+    problems = []
+    if after is None:
+        problems.append("the follower arm was never released")
+    elif not 0 <= after <= RELEASE_WITHIN_S:
+        problems.append(f"released {ms(after)} after the world went on, not within {ms(RELEASE_WITHIN_S)}")
+    if moved is None or moved > HOLD_WITHIN_M:
+        problems.append(f"the held tip moved more than {1e3 * HOLD_WITHIN_M:g} mm")
+    if not robot.get("faults_seen", 0) & FOLLOWER_RELEASED:
+        problems.append("the robot did not report the release")
+    return row, problems
+
+
 def link_impairment(d, name):
     robot = rows(d / "robot.csv")
     scale = json.load(open(d / "metrics.json")).get("time_scale", 1.0)
@@ -108,12 +144,29 @@ def link_impairment(d, name):
             f"largest round trip {ms(rtt)}"]
 
 
+def check(fault, d):
+    """--check FAULT DIR: the row of one run and its verdict (exit 1 on a problem)."""
+    checks = {"stall-world": stall_world}
+    if fault not in checks:
+        sys.exit(f"fault_table.py: no check for '{fault}' (there is one for: {', '.join(checks)})")
+    try:
+        row, problems = checks[fault](Path(d))
+    except (OSError, KeyError, ValueError, TypeError) as e:
+        row, problems = [fault, f"not measured: {e}"], ["not measured"]
+    print("fault_table.py: " + " | ".join(row))
+    print("fault_table.py: " + ("; ".join(problems) if problems else "ok"))
+    sys.exit(1 if problems else 0)
+
+
 def main():
+    if len(sys.argv) == 4 and sys.argv[1] == "--check":
+        check(sys.argv[2], sys.argv[3])
     root = Path(sys.argv[1])
     table = []
     for fault, fn in [("kill-station", kill_station), ("kill-robot", kill_robot), ("kill-world", kill_world),
                       ("emcy", emcy), ("loss30", lambda d: link_impairment(d, "30 % loss on the link for FOR")),
-                      ("delay100", lambda d: link_impairment(d, "100 ms more each way on the link for FOR"))]:
+                      ("delay100", lambda d: link_impairment(d, "100 ms more each way on the link for FOR")),
+                      ("stall-world", lambda d: stall_world(d)[0])]:
         d = root / fault
         if not d.exists():
             continue

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -148,6 +149,36 @@ TEST(UdpArm, StreamsTheWorldArmAndAnswersEveryState) {
   a.rig.stopServer();
   EXPECT_EQ(a.rig.server().mode(), aw::ArmMode::kIdle) << "stop returns the arm to its holding";
   EXPECT_GE(a.rig.server().counters().fresh_commands, 450u);
+}
+
+// The controller's safe output when it cannot trust its state (RobotSystem's release): the
+// finished flag on the wire, and the arm holds itself; the driver then reports the arm out of
+// torque control.
+TEST(UdpArm, AReleaseHandsTheArmToItsOwnHolding) {
+  if (test::underQemuUser()) GTEST_SKIP() << "a 1 kHz stream on the wall clock: qemu-user does not keep its pace";
+  ActiveArm a;
+  ASSERT_EQ(a.client.run(100).fault_ticks, 0);
+  hal::ArmState state;
+  ASSERT_EQ(a.arm.read(state), Status::kOk);
+  const std::uint64_t answered = state.sequence;  // the client's last command echoed it
+  for (int i = 0; i < 100 && state.sequence == answered; ++i) {  // a state not answered yet
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    ASSERT_EQ(a.arm.read(state), Status::kOk);
+  }
+  hal::ArmCommand release;
+  release.sequence = state.sequence;
+  release.release = true;
+  ASSERT_EQ(a.arm.write(release), Status::kOk);
+  bool out_of_torque = false;
+  for (int i = 0; i < 200 && !out_of_torque; ++i) {  // ≤ 200 ms; the arm takes it next cycle
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ASSERT_EQ(a.arm.read(state), Status::kOk);
+    out_of_torque = (state.faults & hal::kFaultDriveError) != 0;
+  }
+  EXPECT_TRUE(out_of_torque) << "the arm left torque control";
+  EXPECT_EQ(a.arm.armState().mode, aw::ArmMode::kIdle) << "idle, not a reflex: it was asked to";
+  EXPECT_NEAR(a.arm.armState().q[3], -2.2, 0.05) << "and holds itself where it was";
+  ASSERT_EQ(a.arm.deactivate(), Status::kOk) << a.arm.error();
 }
 
 TEST(UdpArm, MalformedStatesAreCountedByReasonAndNeverApplied) {
