@@ -163,7 +163,7 @@ Subcommand addLatencyCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--cpu", a->cpu, "the CPU to pin both to (-1: not pinned)")->check(CLI::Range(-1, 1023))->capture_default_str();
   app->add_option("--interface", a->interface, "arm | mouse: the station's work in the loop")
-      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
+      ->transform(oneOf(interfaceNames()));
   app->add_flag("!--no-cyclictest", a->cyclictest, "skip the cyclictest run");
   app->add_option("--out", a->out, "folder for latency.json and the simulation's log")->capture_default_str();
   return {app, [a] { return runLatency(*a); }};

@@ -4,8 +4,10 @@
 /// which is integrated into the joint reference q_d of the joint impedance controller with
 /// gravity and Coriolis compensation. q_d stays within max_joint_lag of the measured q (no
 /// wind-up when the arm is blocked), and the HQP's acceleration bound starts from the velocity
-/// q_d realised, so q̇* does not wind up either. Holding (the safe state, or while the operator
-/// drives the base) freezes q_d so the arm holds its pose under impedance.
+/// q_d realised, so q̇* does not wind up either. Holding (the robot's safe state, a link past T1,
+/// before the operator engages) freezes q_d so the arm holds its pose under impedance; while the
+/// operator drives the base the robot holds the tip's reference instead, and the stack keeps the
+/// tip on it.
 
 #include <cstdint>
 

@@ -43,7 +43,8 @@ struct TaskTiming {
     ++histogram[k];
   }
   double meanMicroseconds() const { return runs ? 1e-3 * double(total) / double(runs) : 0.0; }
-  /// The upper limit of the bucket holding the q-quantile of the runs [µs] (∞ past the last).
+  /// The upper limit of the bucket holding the q-quantile of the runs [µs]; past the last bucket,
+  /// the longest run seen.
   double quantileBoundMicroseconds(double q) const {
     const auto target = static_cast<std::uint64_t>(q * double(runs));
     std::uint64_t seen = 0;

@@ -113,7 +113,7 @@ Subcommand addRobotCommand(CLI::App& parent) {
   app->add_option("--time-scale", arguments->time_scale, "overrides time.time_scale (the same in all three programs)")
       ->check(CLI::Range(1e-3, 1.0));
   app->add_option("--realtime", arguments->realtime, "required | best-effort: overrides realtime.policy")
-      ->transform(CLI::CheckedTransformer(realtimePolicyNames(), CLI::ignore_case));
+      ->transform(oneOf(realtimePolicyNames()));
   return {app, [arguments] { return runRobot(*arguments); }};
 }
 

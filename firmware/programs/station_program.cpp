@@ -207,9 +207,9 @@ Subcommand addStationCommand(CLI::App& parent) {
   app->add_option("--time-scale", arguments->time_scale, "overrides time.time_scale (the same in all three programs)")
       ->check(CLI::Range(1e-3, 1.0));
   app->add_option("--interface", arguments->interface, "arm | mouse: overrides the file's interface")
-      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
+      ->transform(oneOf(interfaceNames()));
   app->add_option("--realtime", arguments->realtime, "required | best-effort: overrides realtime.policy")
-      ->transform(CLI::CheckedTransformer(realtimePolicyNames(), CLI::ignore_case));
+      ->transform(oneOf(realtimePolicyNames()));
   return {app, [arguments] { return runStation(*arguments); }};
 }
 

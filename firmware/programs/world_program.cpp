@@ -388,11 +388,11 @@ Subcommand addWorldCommand(CLI::App& parent) {
       ->required()
       ->check(CLI::ExistingFile);
   app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
-      ->transform(CLI::CheckedTransformer(experimentNames(), CLI::ignore_case));
+      ->transform(oneOf(experimentNames()));
   app->add_option("--interface", o.interface, "arm | mouse")
-      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
+      ->transform(oneOf(interfaceNames()));
   app->add_option("--manipulability", arguments->manipulability, "on | off: the eq. 15 task (as the robot runs it)")
-      ->transform(CLI::CheckedTransformer(onOffNames(), CLI::ignore_case));
+      ->transform(oneOf(onOffNames()));
   app->add_option("--seed", o.seed, "the synthetic operator's seed");
   app->add_option("--time-limit", o.time_limit, "end after this much experiment time [s] (0: the experiment's own)")
       ->check(CLI::Range(0.0, 3600.0));

@@ -55,11 +55,11 @@ Subcommand addSimCommand(CLI::App& parent) {
   o.urdf = shippedFile("models/panda/panda.urdf");
   o.stack_config = shippedFile("config/follower_stack.yaml");
   app->add_option("--experiment", o.experiment, "path-tracking | target-selection")
-      ->transform(CLI::CheckedTransformer(experimentNames(), CLI::ignore_case));
+      ->transform(oneOf(experimentNames()));
   app->add_option("--interface", o.interface, "arm | mouse")
-      ->transform(CLI::CheckedTransformer(interfaceNames(), CLI::ignore_case));
+      ->transform(oneOf(interfaceNames()));
   app->add_option("--manipulability", o.manipulability, "on | off: the eq. 15 task")
-      ->transform(CLI::CheckedTransformer(onOffNames(), CLI::ignore_case));
+      ->transform(oneOf(onOffNames()));
   app->add_option("--seed", o.seed, "the synthetic operator's seed");
   app->add_option("--out", o.out, "output folder (created)")->capture_default_str();
   app->add_option("--urdf", o.urdf, "arm model")->check(CLI::ExistingFile)->capture_default_str();
@@ -80,7 +80,7 @@ Subcommand addSimCommand(CLI::App& parent) {
   const std::map<std::string, ControlMode> modes = {{"locomotion", ControlMode::kLocomotion},
                                                     {"manipulation", ControlMode::kManipulation}};
   app->add_option("--initial-mode", o.initial_mode, "locomotion | manipulation: the station's mode at start-up")
-      ->transform(CLI::CheckedTransformer(modes, CLI::ignore_case));
+      ->transform(oneOf(modes));
   app->add_flag("--realtime", o.realtime, "pace the run to the wall clock (1 simulated s per s)");
   app->add_flag("!--no-plots", arguments->plots, "skip the gnuplot figures");
   return {app, [arguments] { return runSim(*arguments); }};

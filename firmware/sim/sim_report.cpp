@@ -1,7 +1,14 @@
 #include "firmware/sim/sim_report.h"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -10,6 +17,37 @@
 #include "firmware/executive/timing_report.h"
 
 namespace teleloco::simrun {
+
+namespace {
+
+/// s as a gnuplot string literal: single-quoted, a quote inside doubled (gnuplot's rule).
+std::string gnuplotString(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+/// gnuplot on the script, its errors into error_file; no shell between (the paths are the user's).
+/// Returns "" or what went wrong.
+std::string runGnuplot(const std::string& script, const std::string& error_file) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, error_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::string program = "gnuplot";
+  std::string argument = script;
+  char* argv[] = {program.data(), argument.data(), nullptr};
+  pid_t pid = 0;
+  const int spawned = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return std::string("gnuplot could not be started: ") + std::strerror(spawned);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return "gnuplot failed (see " + error_file + ")";
+  return {};
+}
+
+}  // namespace
 
 nlohmann::json experimentMetrics(const SimExperiment& experiment) {
   nlohmann::json j;
@@ -124,33 +162,30 @@ std::string drawPlots(const std::string& dir, const std::string& csv, Experiment
     const sim::Circle& c = layout.table.path;
     gp << "cx=" << c.centre.x() << "; cy=" << c.centre.y() << "; r=" << c.radius << "\n"
        << "d(x,y)=sqrt((x-cx)**2+(y-cy)**2)\n";
-    gp << "set output '" << dir << "/tip_xy.png'\nset xlabel 't [s]'\nset ylabel '[m]'\n"
-       << "plot '" << dir << '/' << csv << "' using 'time':'truth_tip0' with lines title 'x_EE', "
+    gp << "set output " << gnuplotString(dir + "/tip_xy.png") << "\nset xlabel 't [s]'\nset ylabel '[m]'\n"
+       << "plot " << gnuplotString(dir + '/' + csv) << " using 'time':'truth_tip0' with lines title 'x_EE', "
        << "'' using 'time':(cx+r*(column('truth_tip0')-cx)/d(column('truth_tip0'),column('truth_tip1'))) "
           "with lines dt 2 title 'x on path', "
        << "'' using 'time':'truth_tip1' with lines title 'y_EE', "
        << "'' using 'time':(cy+r*(column('truth_tip1')-cy)/d(column('truth_tip0'),column('truth_tip1'))) "
           "with lines dt 2 title 'y on path'\n";
-    gp << "set output '" << dir << "/tip_path.png'\nset size ratio -1\nset xlabel 'x [m]'\n"
+    gp << "set output " << gnuplotString(dir + "/tip_path.png") << "\nset size ratio -1\nset xlabel 'x [m]'\n"
        << "set ylabel 'y [m]'\nset parametric\nset trange [0:2*pi]\n"
-       << "plot '" << dir << '/' << csv << "' using 'truth_tip0':'truth_tip1' with lines title 'tip', "
+       << "plot " << gnuplotString(dir + '/' + csv) << " using 'truth_tip0':'truth_tip1' with lines title 'tip', "
        << "cx+r*cos(t),cy+r*sin(t) with lines lw 2 title 'target path'\n"
        << "unset parametric\nset size noratio\n";
   } else {
-    gp << "set output '" << dir << "/tip_xy.png'\nset xlabel 't [s]'\nset ylabel '[m]'\n"
-       << "plot '" << dir << '/' << csv << "' using 'time':'truth_tip0' with lines title 'x_EE', "
+    gp << "set output " << gnuplotString(dir + "/tip_xy.png") << "\nset xlabel 't [s]'\nset ylabel '[m]'\n"
+       << "plot " << gnuplotString(dir + '/' + csv) << " using 'time':'truth_tip0' with lines title 'x_EE', "
        << "'' using 'time':'truth_tip1' with lines title 'y_EE', "
        << "'' using 'time':'truth_tip2' with lines title 'z_EE'\n";
   }
-  gp << "set output '" << dir << "/manipulability.png'\nset xlabel 't [s]'\nset ylabel 'm(q)'\n"
-     << "plot '" << dir << '/' << csv << "' using 'time':'m' with lines title 'm(q)'"
+  gp << "set output " << gnuplotString(dir + "/manipulability.png") << "\nset xlabel 't [s]'\nset ylabel 'm(q)'\n"
+     << "plot " << gnuplotString(dir + '/' + csv) << " using 'time':'m' with lines title 'm(q)'"
      << (with_mode ? ", '' using 'time':(column('control_mode')*0.02) with steps title 'manipulation mode (0.02)'" : "")
      << '\n';
   gp.close();
-  const std::string command = "gnuplot '" + script + "' 2>'" + dir + "/gnuplot.err'";
-  const int status = std::system(command.c_str());
-  if (status != 0) return "gnuplot failed (see " + dir + "/gnuplot.err)";
-  return {};
+  return runGnuplot(script, dir + "/gnuplot.err");
 }
 
 }  // namespace teleloco::simrun

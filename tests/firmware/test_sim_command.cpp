@@ -38,6 +38,16 @@ TEST(SimCommand, WritesTheLogTheMetricsAndThePlots) {
   }
 }
 
+// gnuplot runs without a shell and reads the paths as its own string literals, so a folder with a
+// quote and a space in its name gets its plots like any other.
+TEST(SimCommand, DrawsThePlotsInAFolderWithAQuoteInItsName) {
+  const std::string out = freshFolder("teleloco_sim_o'dd folder");
+  const ProgramResult r = runTeleloco({"sim", "--time-limit", "0.5", "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("plots not drawn"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(out + "/manipulability.png")) << r.err;
+}
+
 TEST(SimCommand, RefusesBadOptionsBeforeRunning) {
   const std::string out = freshFolder("teleloco_sim_bad");
   const std::vector<std::vector<std::string>> bad = {
@@ -53,6 +63,17 @@ TEST(SimCommand, RefusesBadOptionsBeforeRunning) {
     EXPECT_NE(r.exit_code, 0) << args[1];
     EXPECT_FALSE(r.err.empty()) << args[1];
     EXPECT_FALSE(std::filesystem::exists(out + "/log.csv")) << args[1];
+  }
+  // A word that is not one of an option's names every name it could have been (CLI11's own
+  // message stopped after the first: "Check juggling value in {path-tracking->").
+  const std::vector<std::pair<std::vector<std::string>, std::string>> named = {
+      {{"sim", "--experiment", "juggling"}, "'juggling' is not one of: path-tracking | target-selection"},
+      {{"sim", "--interface", "keyboard"}, "'keyboard' is not one of: arm | mouse"},
+      {{"sim", "--initial-mode", "flying"}, "'flying' is not one of: locomotion | manipulation"},
+  };
+  for (const auto& [args, message] : named) {
+    const ProgramResult r = runTeleloco(args);
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
   }
 }
 
