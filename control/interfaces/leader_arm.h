@@ -57,7 +57,7 @@ class LeaderArmController {
 struct HandleVelocityPlanner {
   Vec3 dead_zone = Vec3::Constant(0.01);   ///< [m]
   Vec3 full_scale = Vec3::Constant(0.08);  ///< displacement giving the maximum [m]
-  Vec3 maximum = Vec3(0.5, 0.5, 0.6);      ///< v_x, v_y [m/s], ω_z [rad/s]
+  Vec3 maximum = operatorBaseMaximum();    ///< v_x, v_y [m/s], ω_z [rad/s]
 
   /// translation = x − x_d of the handle (x, y, z): z (up/down) turns the base.
   Vec3 twist(const Vec3& translation) const;

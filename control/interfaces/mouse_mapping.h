@@ -3,12 +3,13 @@
 /// What the 3D mouse's filtered, dominant-axis command δx_d (signed percent) becomes (paper
 /// Sec. II-A-1): the "velocity planner" for the base, and the end-effector increment of eq. 1.
 
+#include "control/interfaces/modes.h"
 #include "control/model/types.h"
 
 namespace teleloco {
 
 struct MouseMappingSettings {
-  Vec3 base_max = Vec3(0.5, 0.5, 0.6);  ///< v_x, v_y [m/s], ω_z [rad/s] at 100 %
+  Vec3 base_max = operatorBaseMaximum();  ///< v_x, v_y [m/s], ω_z [rad/s] at 100 %
   double step_translation = 0.004;      ///< EE translation per 50 Hz sample at 100 % [m]
   double step_rotation = 0.02;          ///< EE rotation per sample at 100 % [rad]
 };

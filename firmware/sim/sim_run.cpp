@@ -7,13 +7,14 @@
 #include "control/model/kinematics.h"
 #include "control/model/model_builder.h"
 #include "control/model/urdf_loader.h"
+#include "firmware/subcommand.h"
 #include "hal/linux/realtime_clock.h"
 
 namespace teleloco::simrun {
 namespace {
 
-constexpr int kExitBadInput = 1;
-constexpr int kExitModelError = 2;
+using cli::kExitBadInput;
+using cli::kExitModelError;
 
 exec::TeleopSettings teleopSettings(const SimOptions& options, const Model& model,
                                     const sim::SceneLayout& layout) {

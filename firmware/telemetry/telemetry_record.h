@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/hqp/problem.h"
 #include "hal/time.h"
 
 namespace teleloco::exec {
@@ -34,7 +35,7 @@ struct TelemetryRecord {
   double manipulability = 0.0;         ///< m(q)
   double error_position = 0.0;         ///< |p_ref − p_tip| [m]
   double error_rotation = 0.0;         ///< rotation angle from tip to reference [rad]
-  std::array<double, 3> objectives{};  ///< HQP objective per level
+  std::array<double, hqp::kMaxLevels> objectives{};  ///< HQP objective per level (every level a stack may have)
   double arm_success_rate = 1.0;       ///< follower arm link: commands received of the last 100 [1]
   std::uint64_t arm_states_lost = 0;   ///< follower arm link: states never received
   std::uint16_t base_drive_error = 0;  ///< the error code a wheel drive reported (EMCY), 0: none
