@@ -69,14 +69,15 @@ int runRobotLoop(const RobotArguments& arguments, const programs::RobotConfig& c
   const int base_divider = static_cast<int>(config.base.cycle / hal::kMillisecond);
   exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks> executive(
       clock, robot, exec::RobotSystem::frameTable(base_divider), hal::kMillisecond, &hal::monotonicNow);
-  // The writer thread and the control thread's scheduling before the bring-up: once the arm is
-  // in torque control it wants a command every period, and a thread created then (its stack
-  // faulted in whole under mlockall) or a message printed can take longer than its 20 missed
-  // commands (a station that started its thread after its arm saw the leader's reflex).
+  // The writer thread before the bring-up: once the arm is in torque control it wants a command
+  // every period, and a thread created then (its stack faulted in whole under mlockall) can take
+  // longer than its 20 missed commands (a station that started its thread after its arm saw the
+  // leader's reflex). The scheduling after it, so that it also moves the threads the bring-up
+  // starts (the station's evdev readers) to SCHED_OTHER, off the control CPU.
   writer.start();
-  programs::enterRealtimeLoop("robot", config.realtime, realtime);
   std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
   robot.start();
+  programs::enterRealtimeLoop("robot", config.realtime, realtime);
   const programs::PacedRun run =
       programs::runPacedByArm(executive, arm, config.time.time_scale, [&] { return robot.finished(); });
   const std::uint64_t ticks = run.ticks;

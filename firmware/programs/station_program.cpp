@@ -139,8 +139,9 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
   programs::StopCondition stop(clock, config.duration);
   hal::LatestValue<StationSnapshot> published;
   std::atomic<bool> done{false};
-  // The status thread and the scheduling before the bring-up, as the robot's (robot_program.cpp);
-  // the thread is joined however this function leaves (a bring-up that throws included).
+  // The status thread before the bring-up and the scheduling after it, as the robot's
+  // (robot_program.cpp); the thread is joined however this function leaves (a bring-up that
+  // throws included).
   struct StatusThread {
     std::atomic<bool>& done;
     std::thread thread;
@@ -150,9 +151,9 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
     }
   } status{done, std::thread(showStatus, std::ref(published), std::cref(done), arguments.out + "/" + config.log,
                              config.status_line)};
-  programs::enterRealtimeLoop("station", config.realtime, realtime);
   std::cerr << "teleloco station: bringing up the " << (arm ? "leader arm" : "3D mouse") << ", the keys and the link\n";
   station.start();
+  programs::enterRealtimeLoop("station", config.realtime, realtime);
   StationTicker ticker{executive, station, link, clock, stop, published};
   std::uint64_t late = 0, ticks = 0;
   if (leader) {  // the leader arm paces the loop, as the follower paces the robot's
