@@ -20,8 +20,8 @@ class ArmPlant {
 
 /// The arm's own holding out of torque control (idle, reflex, released), as a real arm's brakes
 /// or internal position hold: the plant's holding torque towards the pose where the hold began.
-/// Gravity alone is not a hold: a model that differs from the arm's by a little lets it drift
-/// away for as long as nobody commands it (a released follower drifted 0.6 m in 20 s that way).
+/// Gravity alone is not a hold: with it, a released follower in the HIL world drifted 0.6 m in
+/// 20 s.
 class ArmHold {
  public:
   /// This cycle's holding torque, from the plant's state; the first call after release() (or

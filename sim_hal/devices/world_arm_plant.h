@@ -19,9 +19,9 @@ class WorldArmPlant final : public ArmPlant {
   void sample(hal::JointArray& q, hal::JointArray& dq, hal::JointArray& tau_measured) override;
   void apply(const hal::JointArray& tau) override;
   /// g(q) + H(q) (ω² (q_hold − q) − 2ω q̇): a critically damped servo of kHoldHz in the arm's own
-  /// inertia, so every joint, shoulder to wrist, settles alike (joint gains of a real arm's
-  /// size — the vendor example's K = 600, D = 50 — made the ODE wrist, which has no motor
-  /// inertia, unstable at 1 kHz).
+  /// inertia, so every joint, shoulder to wrist, settles alike (fixed joint gains of a real
+  /// arm's size, the vendor example's K = 600…50, D = 50…15, were unstable here at 1 kHz: the
+  /// wrist joints at 2 rad/s and their torque limits within 2 s).
   void holdingTorque(const hal::JointArray& q, const hal::JointArray& dq, const hal::JointArray& q_hold,
                      hal::JointArray& tau) override;
   static constexpr double kHoldHz = 5.0;

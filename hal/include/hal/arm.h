@@ -31,8 +31,7 @@ struct ArmCommand {
   JointArray tau{};           ///< desired joint torques, gravity included [N·m]
   std::uint64_t sequence = 0; ///< the state sequence this command answers
   /// The last command of the stream: the arm applies it, then leaves torque control and holds
-  /// itself (its own gravity torque and joint damping, on its own live state) until the next
-  /// activate(). What a controller sends when it can no longer trust the state it would close
+  /// itself (on its own live state, as in idle) until the next activate(). What a controller sends when it can no longer trust the state it would close
   /// the loop on.
   bool release = false;
 };

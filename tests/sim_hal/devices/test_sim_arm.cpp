@@ -2,6 +2,7 @@
 // does out of torque control, which the robot relies on when it releases the follower.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "hal/clock.h"
