@@ -114,6 +114,9 @@ class WorldEvents {
     if (emcy_ >= 0 && wheels_stopped_ < 0 && !turning) wheels_stopped_ = t;
   }
   void emcyRaised(double t) { emcy_ = t; }
+  /// When the follower left torque control after the controller had it [s], or -1: the robot
+  /// gives an arm up only for good (a restart takes it back), so the experiment cannot complete.
+  double followerReleased() const { return follower_released_; }
   nlohmann::json json() const {
     return {{"last_follower_command", last_follower_command_}, {"last_leader_command", last_leader_command_},
             {"follower_reflex", follower_reflex_},             {"leader_reflex", leader_reflex_},
@@ -129,13 +132,18 @@ class WorldEvents {
   bool follower_torque_ = false;
 };
 
+/// How long after its follower arm left torque control the experiment ends [s]: long enough for
+/// the fault table to watch the arm hold itself (2 s) and the drives and the station react; a run
+/// that waited for its time limit instead (60 s and more) would only make a stalled attempt cost.
+constexpr double kGivenUpEnds = 3.0;
+
 /// The EMCY error code the world raises on SIGUSR1: an over-current (CiA 301's 0x2310).
 constexpr std::uint16_t kInjectedEmcy = 0x2310;
 
 /// Something the world's loop has to tell a person, and toolchain/hil-run.sh, which waits for
 /// "the experiment starts": recorded in the tick, printed by the NoticePrinter.
 struct WorldNotice {
-  enum Kind : std::uint8_t { kExperimentStarts, kEmcyRaised, kExperimentDone };
+  enum Kind : std::uint8_t { kExperimentStarts, kEmcyRaised, kFollowerGivenUp, kExperimentDone };
   Kind kind = kExperimentStarts;
   double experiment_seconds = 0.0;  ///< kExperimentDone: the experiment's time [s]
   double wall_seconds = 0.0;        ///< kExperimentDone: wall time since the loop began [s]
@@ -184,6 +192,10 @@ class NoticePrinter {
       case WorldNotice::kEmcyRaised:
         std::cerr << "teleloco world: EMCY 0x" << std::hex << kInjectedEmcy << std::dec
                   << " raised on the first drive\n";
+        break;
+      case WorldNotice::kFollowerGivenUp:
+        std::cerr << "teleloco world: the follower arm left torque control " << kGivenUpEnds
+                  << " s ago and was not taken back: the experiment ends, not completed\n";
         break;
       case WorldNotice::kExperimentDone:
         std::cerr << "teleloco world: done after " << n.experiment_seconds << " s of experiment (" << n.wall_seconds
@@ -346,8 +358,11 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
       counts.longest_round = std::max(counts.longest_round, clock.now() - round_start);
     }
     last_states = states_sent;
-    if (running && !done && experiment.finished()) {
+    const double released = events.followerReleased();
+    const bool given_up = released >= 0 && hal::toSeconds(clock.now()) - released >= kGivenUpEnds;
+    if (running && !done && (experiment.finished() || given_up)) {
       done = true;
+      if (given_up) notices.tell({WorldNotice::kFollowerGivenUp});
       counts.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       writeMetrics(arguments, options, config, experiment, follower, leader ? &*leader : nullptr, events, counts);
       notices.tell({WorldNotice::kExperimentDone, experiment.time(), counts.wall, counts.late});

@@ -25,7 +25,9 @@
 # hardware stalled (the world's states stopped for the controllers' stale timeout, or stopped
 # reaching a controller for its arm driver's lost-state limit) and the controllers faulted is no
 # verdict on them — they went safe, as they must when an arm stops streaming — and is run again
-# (host_netns_verdict.py); every attempt stalled is a failure.
+# (host_netns_verdict.py); every attempt stalled is a failure. With HIL_FAULT=stall-world the
+# check is fault_table.py's, and an attempt whose arm the machine stalled before the injection
+# (the robot released it on a state 10 ms old or more) is run again alike.
 #
 # Environment:
 #   TELELOCO            the teleloco to run (default: build/default's)
@@ -241,7 +243,7 @@ run_attempt() {
   relay=
   if [ -n "${HIL_FAULT:-}" ]; then  # a fault's run: the survivors stopped cleanly, and its check
     [ "$run_status" -eq 0 ] || { echo "host_netns_run.sh: hil-run.sh exited $run_status"; return 1; }
-    python3 "$repo/toolchain/hil/fault_table.py" --check "$HIL_FAULT" "$out"
+    python3 "$repo/toolchain/hil/fault_table.py" --check "$HIL_FAULT" "$out"  # 3: the machine's stall
     return
   fi
   python3 "$repo/tests/hil/host_netns_verdict.py" "$out" "$run_status" "$relay_status" "$wall" "$max_e_rms"
@@ -252,7 +254,7 @@ run_attempt() {
 for attempt in $(seq 1 "$attempts"); do
   status=0
   run_attempt || status=$?
-  [ "$status" -eq 3 ] && [ -z "${HIL_FAULT:-}" ] || exit "$status"
+  [ "$status" -eq 3 ] || exit "$status"
   cp "$out/summary.txt" "$out/summary-stalled-$attempt.txt"
   echo "host_netns_run.sh: attempt $attempt of $attempts stalled (above): not a verdict on the controllers"
 done

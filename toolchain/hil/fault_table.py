@@ -6,7 +6,8 @@ the clock of the side that reacts, from the last thing it received from the side
 the robot's telemetry carries the age of its newest command and of its newest arm state, the
 station's log the age of its newest status, the world's metrics the times of the arms' last
 commands, their reflexes and the drives' reactions. Usage: fault_table.py DIR (DIR/<fault>/...);
-fault_table.py --check FAULT DIR judges one run (exit 1 on a problem; stall-world only).
+fault_table.py --check FAULT DIR judges one run (stall-world only) and writes DIR/summary.txt: exit 0,
+1 on a problem, or 3 when the machine stalled the world before the injection (the run says nothing).
 """
 import csv
 import json
@@ -19,6 +20,7 @@ FOLLOWER_RELEASED = 1 << 8  # RobotSystem's kFaultFollowerReleased
 HOLD_WATCH_S = 2.0          # how long the released arm's tip is watched [s]
 HOLD_WITHIN_M = 0.005       # how far a held tip may move meanwhile [m]
 RELEASE_WITHIN_S = 0.05     # the release after the world goes on: its first state answered
+MACHINE_STALL_S = 0.01      # a state this old at the robot means the machine held the world
 
 
 def rows(path):
@@ -119,13 +121,28 @@ def stall_world(d):
     problems = []
     if after is None:
         problems.append("the follower arm was never released")
+    elif after < -gap:
+        # Released before the injection began: by an earlier loss of the arm's states, which the
+        # run cannot tell from the injected one unless the robot saw the state that old itself.
+        age = release_age(d)
+        cause = "its newest state" + (f" {ms(age)} old" if age is not None else " of unknown age")
+        problems.append(f"released {ms(-after - gap)} before the stall began, on {cause}")
+        if age is not None and age >= MACHINE_STALL_S:
+            return row, problems, True
     elif not 0 <= after <= RELEASE_WITHIN_S:
         problems.append(f"released {ms(after)} after the world went on, not within {ms(RELEASE_WITHIN_S)}")
     if moved is None or moved > HOLD_WITHIN_M:
         problems.append(f"the held tip moved more than {1e3 * HOLD_WITHIN_M:g} mm")
     if not robot.get("faults_seen", 0) & FOLLOWER_RELEASED:
         problems.append("the robot did not report the release")
-    return row, problems
+    return row, problems, False
+
+
+def release_age(d):
+    """The age of the follower's newest state [s] on the robot's first released record, or None."""
+    robot = rows(d / "robot.csv")
+    r = first(robot, lambda r: int(r["faults"]) & FOLLOWER_RELEASED)
+    return r["follower_state_age"] if r else None
 
 
 def link_impairment(d, name):
@@ -149,13 +166,16 @@ def check(fault, d):
     checks = {"stall-world": stall_world}
     if fault not in checks:
         sys.exit(f"fault_table.py: no check for '{fault}' (there is one for: {', '.join(checks)})")
+    stalled = False
     try:
-        row, problems = checks[fault](Path(d))
+        row, problems, stalled = checks[fault](Path(d))
     except (OSError, KeyError, ValueError, TypeError) as e:
         row, problems = [fault, f"not measured: {e}"], ["not measured"]
-    print("fault_table.py: " + " | ".join(row))
-    print("fault_table.py: " + ("; ".join(problems) if problems else "ok"))
-    sys.exit(1 if problems else 0)
+    text = "fault_table.py: " + " | ".join(row) + "\n" + "fault_table.py: " + \
+        ("stalled: " if stalled else "") + ("; ".join(problems) if problems else "ok") + "\n"
+    print(text, end="")
+    open(Path(d) / "summary.txt", "w").write(text)
+    sys.exit(3 if stalled else 1 if problems else 0)
 
 
 def main():
