@@ -12,7 +12,11 @@ levels:
     tasks:
       - {task: clik_pose, gain: 20.0, weight: 1.0}       # K_p [1/s]
   - tasks:
-      - {task: joint_range, gain: 1.0, weight: 1.0}      # return rate to mid-range [1/s]
-      - {task: manipulability, weight: 1.0e7}            # eq. 15's row has ~1e-4 coefficients
+      - {task: joint_range, gain: 0.2, weight: 1.0}      # return rate to mid-range [1/s]
+      # Eq. 15's row, its demand capped at a gradient-ascent step q̇ = ascent_gain ∇m [rad²/s]:
+      # as printed (no ascent_gain, weight 1e7) it drove joint 2 in a relay at its acceleration
+      # bound all through the draw (README, "The manipulability task"). Its row has ~1e-4
+      # coefficients (Δt ∇m), hence the weight.
+      - {task: manipulability, weight: 1.0e9, ascent_gain: 50.0}
   - tasks:
       - {task: regularisation, weight: 1.0}

@@ -30,11 +30,10 @@ StackSettings StackSettings::paperDefaults() {
   s.levels[0].task_count = 1;
   s.levels[0].tasks[0] = {TaskKind::kClikPose, 1.0, 20.0, VecN::Zero()};
   s.levels[1].task_count = 2;
-  s.levels[1].tasks[0] = {TaskKind::kJointRange, 1.0, 1.0, VecN::Zero()};
-  // Eq. 15's row asks Δt ∇mᵀ q̇ = m, a push that never lets up; with Δt = 1 ms its coefficients
-  // are ~1e-4, so a weight near 1e7 is where it takes over from the joint-range task in the
-  // CLIK nullspace (below ~1e6 it has no visible effect; the bounds keep the motion smooth).
-  s.levels[1].tasks[1] = {TaskKind::kManipulability, 1e7, 1.0, VecN::Zero()};
+  s.levels[1].tasks[0] = {TaskKind::kJointRange, 1.0, 0.2, VecN::Zero()};
+  // Eq. 15's row (coefficients Δt ∇m ~ 1e-4, hence the weight), its demand capped at a
+  // gradient-ascent step of 50 rad²/s: as printed it runs joint 2 in a relay (tasks.h).
+  s.levels[1].tasks[1] = {TaskKind::kManipulability, 1e9, 1.0, VecN::Zero(), 50.0};
   s.levels[2].task_count = 1;
   s.levels[2].tasks[0] = {TaskKind::kRegularisation, 1.0, 1.0, VecN::Zero()};
   s.qdd_max << 15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0;
@@ -68,6 +67,7 @@ std::string validate(const StackSettings& s, const Model& model) {
       const std::string what = where + ", task " + toString(task.kind);
       if (!(task.weight > 0.0 && task.weight <= 1e12)) return what + ": weight must be in (0, 1e12]";
       if (!(task.gain > 0.0 && task.gain <= 1e4)) return what + ": gain must be in (0, 1e4] 1/s";
+      if (!(task.ascent_gain > 0.0)) return what + ": ascent_gain must be > 0 rad²/s (∞: eq. 15 as printed)";
       if (task.kind == TaskKind::kPosture &&
           ((task.posture - model.q_min).minCoeff() < 0.0 || (model.q_max - task.posture).minCoeff() < 0.0)) {
         return what + ": the posture is outside the joint limits";
@@ -133,9 +133,9 @@ bool TaskStack::addTask(int level, const TaskSettings& task, const Data& data,
       Eigen::Matrix<double, 1, kDof> A;
       double b = 0.0;
       if (task.kind == TaskKind::kManipulability) {
-        manipulabilityTask(data, dt, A, b);
+        manipulabilityTask(data.m, data.grad_m, dt, task.ascent_gain, A, b);
       } else {
-        dynamicManipulabilityTask(model_, data, dt, A, b);
+        manipulabilityTask(data.m_dyn, dynamicManipulabilityGradient(model_, data), dt, task.ascent_gain, A, b);
       }
       return problem_.addTask(level, A, Eigen::Matrix<double, 1, 1>(b), w);
     }

@@ -7,6 +7,7 @@
 /// StackSettings (loaded from YAML at start-up, see stack_config.h).
 
 #include <array>
+#include <limits>
 #include <string>
 
 #include "control/hqp/kinematic_box.h"
@@ -38,6 +39,8 @@ struct TaskSettings {
   double weight = 1.0;            ///< soft priority inside the level, > 0
   double gain = 1.0;              ///< CLIK K_p or joint-range gain [1/s], > 0
   VecN posture = VecN::Zero();    ///< target of kPosture [rad]
+  /// A manipulability task's gradient-ascent gain [rad²/s], > 0; ∞: eq. 15 as printed (tasks.h).
+  double ascent_gain = std::numeric_limits<double>::infinity();
 };
 
 struct LevelSettings {

@@ -17,10 +17,11 @@ TaskKind taskKind(const YamlReader& r, const YAML::Node& node, const std::string
                   "manipulability, dynamic_manipulability, regularisation)");
 }
 
-bool needsGain(TaskKind k) {
-  return k != TaskKind::kManipulability && k != TaskKind::kDynamicManipulability &&
-         k != TaskKind::kRegularisation;
+bool isManipulability(TaskKind k) {
+  return k == TaskKind::kManipulability || k == TaskKind::kDynamicManipulability;
 }
+
+bool needsGain(TaskKind k) { return !isManipulability(k) && k != TaskKind::kRegularisation; }
 
 }  // namespace
 
@@ -60,7 +61,7 @@ StackSettings parseStackSettings(const std::string& yaml, const std::string& sou
     for (std::size_t t = 0; t < tasks.size(); ++t) {
       const std::string tkey = lkey + ".tasks[" + std::to_string(t) + "]";
       const YAML::Node task = tasks[t];
-      r.onlyKeys(task, tkey, {"task", "weight", "gain", "posture"});
+      r.onlyKeys(task, tkey, {"task", "weight", "gain", "ascent_gain", "posture"});
       TaskSettings& ts = ls.tasks[t];
       ts.kind = taskKind(r, r.required(task, "task", tkey + ".task"), tkey + ".task");
       ts.weight = r.number(r.required(task, "weight", tkey + ".weight"), tkey + ".weight");
@@ -68,6 +69,11 @@ StackSettings parseStackSettings(const std::string& yaml, const std::string& sou
         ts.gain = r.number(r.required(task, "gain", tkey + ".gain"), tkey + ".gain");
       } else if (task["gain"]) {
         r.fail(tkey + ".gain", std::string("a ") + toString(ts.kind) + " task has no gain");
+      }
+      if (isManipulability(ts.kind)) {
+        if (task["ascent_gain"]) ts.ascent_gain = r.number(task["ascent_gain"], tkey + ".ascent_gain");
+      } else if (task["ascent_gain"]) {
+        r.fail(tkey + ".ascent_gain", "only a manipulability task has an ascent_gain");
       }
       if (ts.kind == TaskKind::kPosture) {
         ts.posture = r.joints(r.required(task, "posture", tkey + ".posture"), tkey + ".posture");

@@ -1,5 +1,6 @@
 #include "control/hqp/tasks.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "control/model/indices.h"
@@ -44,16 +45,11 @@ void jointRangeTask(const Model& model, const VecN& q, const VecN& q_bar, double
   b = -gain * jointRangeDeviation(model, q, q_bar);
 }
 
-void manipulabilityTask(const Data& data, double dt, Eigen::Matrix<double, 1, kDof>& A,
-                        double& b) {
-  A = dt * data.grad_m.transpose();
-  b = data.m;
-}
-
-void dynamicManipulabilityTask(const Model& model, const Data& data, double dt,
-                               Eigen::Matrix<double, 1, kDof>& A, double& b) {
-  A = dt * dynamicManipulabilityGradient(model, data).transpose();
-  b = data.m_dyn;
+void manipulabilityTask(double m, const VecN& gradient, double dt, double ascent_gain,
+                        Eigen::Matrix<double, 1, kDof>& A, double& b) {
+  A = dt * gradient.transpose();
+  // k = ∞ is eq. 15 as printed (and ∞ · 0 at a zero gradient is no number).
+  b = std::isinf(ascent_gain) ? m : std::min(m, ascent_gain * dt * gradient.squaredNorm());
 }
 
 void regularisationTask(const Model& model, MatN& A, VecN& b) {

@@ -34,13 +34,14 @@ void jointRangeTask(const Model& model, const VecN& q, const VecN& q_bar, double
                     VecN& b);
 
 /// Manipulability maximisation, eq. 15 in least-squares form:
-/// ½Δt²(∇mᵀq̇)² − mΔt∇mᵀq̇ = ½(Δt∇mᵀq̇ − m)² − ½m², one row A = Δt ∇mᵀ, b = m.
-void manipulabilityTask(const Data& data, double dt, Eigen::Matrix<double, 1, kDof>& A,
-                        double& b);
-
-/// Dynamic manipulability (eq. 16) in the same form: A = Δt ∇m_dᵀ, b = m_d.
-void dynamicManipulabilityTask(const Model& model, const Data& data, double dt,
-                               Eigen::Matrix<double, 1, kDof>& A, double& b);
+/// ½Δt²(∇mᵀq̇)² − mΔt∇mᵀq̇ = ½(Δt∇mᵀq̇ − m)² − ½m², one row A = Δt ∇mᵀ, b = m — for eq. 16 too,
+/// with m_d and its gradient. As printed the row asks m to double within one step, which no box
+/// allows; weighted enough to matter, its answer saturates the box and turns with the sign of the
+/// nullspace gradient: a relay at the acceleration bound (README, "The manipulability task").
+/// ascent_gain k [rad²/s] caps the demand at the increase of a gradient-ascent step q̇ = k ∇m
+/// over Δt: b = min(m, k Δt ‖∇m‖²), which vanishes with the gradient; k = ∞ is eq. 15 as printed.
+void manipulabilityTask(double m, const VecN& gradient, double dt, double ascent_gain,
+                        Eigen::Matrix<double, 1, kDof>& A, double& b);
 
 /// Regularisation (eq. 10), weighted per joint by 1/sqrt(q̇max_i) so that ‖A q̇‖² is the joint
 /// velocity index Ψ of eq. 9: A = diag(1/sqrt(q̇max)), b = 0.

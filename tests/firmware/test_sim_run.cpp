@@ -2,10 +2,13 @@
 // a whole experiment, and the paper's comparisons over several seeds (Sec. III, Tables I–II).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "tests/firmware/sim_runs.h"
 #include "tests/support/alloc_guard.h"
@@ -163,6 +166,45 @@ TEST(PathTracking, CompletesAndTheArmBeatsTheMouseAndEq15RaisesManipulability) {
     const nlohmann::json& off = cachedRun(Experiment::kPathTracking, Interface::kArm, false, seed)["metrics"];
     EXPECT_TRUE(off["completed"].get<bool>());
     EXPECT_GT(arm["mu_m"].get<double>(), off["mu_m"].get<double>());
+  }
+}
+
+// The manipulability task moves the arm to a better posture and then leaves it there: no joint
+// runs in a relay between its bounds. Eq. 15 as printed (no ascent_gain) fails this: on this
+// trial joint 2 swung between 1.4 rad and its limit all through the draw, at up to 1.66 rad/s.
+TEST(PathTracking, TheManipulabilityTaskSettlesTheArmInsteadOfRunningAJointInARelay) {
+  simrun::SimOptions options = simOptions(Experiment::kPathTracking, Interface::kArm, true, 1, "relay");
+  options.length.path_turns = 0.5;  // the HIL trial (docs/hil.md): parked at the table, half a turn
+  options.length.approach_scale = 0.01;
+  options.initial_mode = ControlMode::kManipulation;
+  simrun::SimRun run(options);
+  run.start();
+  const simrun::SimSummary summary = run.runToEnd();
+  const nlohmann::json metrics = nlohmann::json::parse(simrun::metricsJson(run, summary))["metrics"];
+  EXPECT_TRUE(metrics["completed"].get<bool>());
+  std::istringstream log(readFile(run.logPath()));
+  std::string line;
+  ASSERT_TRUE(std::getline(log, line));
+  std::map<std::string, std::size_t> column;
+  {
+    std::istringstream header(line);
+    for (std::string name; std::getline(header, name, ',');) column.emplace(name, column.size());
+  }
+  std::array<std::vector<double>, kDof> speeds;
+  while (std::getline(log, line)) {
+    std::vector<double> row;
+    std::istringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) row.push_back(std::stod(f));
+    if (row.at(column.at("time")) < 4.0) continue;  // the reconfiguration, 2–3 s into the draw
+    for (int j = 0; j < kDof; ++j) {
+      speeds[std::size_t(j)].push_back(std::abs(row.at(column.at("qd_star" + std::to_string(j)))));
+    }
+  }
+  // The draw itself (1.8 cm/s on the circle) needs at most 0.37 rad/s of any joint.
+  for (int j = 0; j < kDof; ++j) {
+    const std::vector<double>& v = speeds[std::size_t(j)];
+    ASSERT_GT(v.size(), 300u);
+    EXPECT_LT(*std::max_element(v.begin(), v.end()), 0.5) << "joint " << j + 1 << ": max |q̇*| [rad/s]";
   }
 }
 

@@ -1,6 +1,7 @@
 // The stack's YAML configuration: the shipped file, and every kind of bad value named.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -49,11 +50,23 @@ TEST(StackConfig, TheShippedFileIsThePaperStack) {
       EXPECT_EQ(s.levels[l].tasks[i].kind, d.levels[l].tasks[i].kind);
       EXPECT_EQ(s.levels[l].tasks[i].weight, d.levels[l].tasks[i].weight);
       EXPECT_EQ(s.levels[l].tasks[i].gain, d.levels[l].tasks[i].gain);
+      EXPECT_EQ(s.levels[l].tasks[i].ascent_gain, d.levels[l].tasks[i].ascent_gain);
     }
   }
   EXPECT_EQ(s.qdd_max, d.qdd_max);
   EXPECT_EQ(s.dt, d.dt);
   EXPECT_EQ(validate(d, test::pandaModel()), "");
+}
+
+TEST(StackConfig, AManipulabilityTaskWithoutAnAscentGainIsEq15AsPrinted) {
+  std::string text = shippedConfig();
+  const std::string from = ", ascent_gain: 50.0}";
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text = text.substr(0, at) + "}" + text.substr(at + from.size());
+  const StackSettings s = parseStackSettings(text, "test.yaml", test::pandaModel());
+  EXPECT_EQ(s.levels[1].tasks[1].kind, TaskKind::kManipulability);
+  EXPECT_TRUE(std::isinf(s.levels[1].tasks[1].ascent_gain));
 }
 
 TEST(StackConfig, BadValuesAreNamed) {
@@ -65,16 +78,24 @@ TEST(StackConfig, BadValuesAreNamed) {
                     "qdd_max must be positive");
   expectConfigError("max_iterations: 64", "max_iterations: 0", "max_iterations must be in");
   expectConfigError("max_iterations: 64", "max_iteration: 64", "solver.max_iteration: unknown key");
-  expectConfigError("{task: manipulability, weight: 1.0e7}", "{task: manipulability, weight: -1}",
+  const std::string manipulability = "{task: manipulability, weight: 1.0e9, ascent_gain: 50.0}";
+  expectConfigError(manipulability, "{task: manipulability, weight: -1}",
                     "task manipulability: weight must be in (0, 1e12]");
-  expectConfigError("{task: manipulability, weight: 1.0e7}", "{task: manipulabilty, weight: 1}",
+  expectConfigError(manipulability, "{task: manipulabilty, weight: 1}",
                     "levels[1].tasks[1].task: unknown task 'manipulabilty'");
+  expectConfigError(manipulability, "{task: manipulability, weight: 1.0e9, ascent_gain: 0}",
+                    "task manipulability: ascent_gain must be > 0 rad²/s");
+  expectConfigError(manipulability, "{task: manipulability, weight: 1.0e9, ascent_gain: .inf}",
+                    "levels[1].tasks[1].ascent_gain: must be finite");
+  expectConfigError("{task: joint_range, gain: 0.2, weight: 1.0}",
+                    "{task: joint_range, gain: 0.2, weight: 1.0, ascent_gain: 5}",
+                    "levels[1].tasks[0].ascent_gain: only a manipulability task has an ascent_gain");
   expectConfigError("{task: regularisation, weight: 1.0}",
                     "{task: regularisation, weight: 1.0, gain: 2}",
                     "levels[2].tasks[0].gain: a regularisation task has no gain");
   expectConfigError("{task: clik_pose, gain: 20.0, weight: 1.0}", "{task: clik_pose, weight: 1.0}",
                     "levels[0].tasks[0].gain: missing");
-  expectConfigError("{task: joint_range, gain: 1.0, weight: 1.0}",
+  expectConfigError("{task: joint_range, gain: 0.2, weight: 1.0}",
                     "{task: posture, gain: 1.0, weight: 1.0, posture: [0, 0, 0, 0, 0, 0, 0]}",
                     "posture is outside the joint limits");
   expectConfigError("levels:", "levels: [", "not valid YAML");

@@ -1,5 +1,6 @@
 // The task rows of eqs. 7–10 and 15: each against its defining property.
 #include <gtest/gtest.h>
+#include <limits>
 
 #include <Eigen/QR>
 
@@ -101,13 +102,14 @@ TEST(JointRangeTask, DemandsExponentialReturnToTheTarget) {
 TEST(ManipulabilityTask, ItsDescentDirectionRaisesManipulability) {
   test::RandomStates random(test::pandaModel(), 6);
   Data data;
+  const double inf = std::numeric_limits<double>::infinity();
   for (int s = 0; s < 200; ++s) {
     const VecN q = random.q();
     updateModel(test::pandaModel(), data, q, VecN::Zero());
     if (data.m < 1e-3) continue;
     Eigen::Matrix<double, 1, kDof> A;
     double b = 0.0;
-    manipulabilityTask(data, 1e-3, A, b);
+    manipulabilityTask(data.m, data.grad_m, 1e-3, inf, A, b);  // eq. 15 as printed
     EXPECT_NEAR(A(0, 3), 1e-3 * data.grad_m(3), 1e-18);
     EXPECT_EQ(b, data.m);
     // The minimum-norm answer of A q̇ = b moves up the gradient.
@@ -116,6 +118,38 @@ TEST(ManipulabilityTask, ItsDescentDirectionRaisesManipulability) {
     updateModel(test::pandaModel(), data, q + 1e-6 * qd.normalized(), VecN::Zero());
     EXPECT_GT(data.m, m0);
   }
+}
+
+TEST(ManipulabilityTask, TheAscentGainCapsTheDemandAtAGradientStep) {
+  test::RandomStates random(test::pandaModel(), 7);
+  Data data;
+  int capped = 0;
+  for (int s = 0; s < 200; ++s) {
+    updateModel(test::pandaModel(), data, random.q(), VecN::Zero());
+    if (data.m < 1e-3) continue;
+    Eigen::Matrix<double, 1, kDof> A;
+    double b = 0.0;
+    const double k = 50.0, dt = 1e-3;
+    manipulabilityTask(data.m, data.grad_m, dt, k, A, b);
+    EXPECT_NEAR(A(0, 5), dt * data.grad_m(5), 1e-18);
+    EXPECT_LE(b, data.m);
+    if (b < data.m) {
+      ++capped;
+      // Capped, the minimum-norm answer of A q̇ = b is the gradient-ascent step itself.
+      const VecN qd = A.transpose() * (b / A.squaredNorm());
+      EXPECT_TRUE(qd.isApprox(k * data.grad_m, 1e-12));
+    }
+  }
+  EXPECT_GT(capped, 100);  // ‖∇m‖² ≪ m/(kΔt) almost everywhere: the cap is what acts
+  // A gain so large the cap never binds is eq. 15 as printed; at a zero gradient no demand.
+  Eigen::Matrix<double, 1, kDof> A;
+  double b = 0.0;
+  manipulabilityTask(0.07, VecN::Constant(0.1), 1e-3, 1e12, A, b);
+  EXPECT_EQ(b, 0.07);
+  manipulabilityTask(0.07, VecN::Zero(), 1e-3, 50.0, A, b);
+  EXPECT_EQ(b, 0.0);
+  manipulabilityTask(0.07, VecN::Zero(), 1e-3, std::numeric_limits<double>::infinity(), A, b);
+  EXPECT_EQ(b, 0.07);
 }
 
 TEST(RegularisationTask, ItsSquaredResidualIsTheJointVelocityIndex) {
@@ -160,7 +194,7 @@ TEST(HqpBuildingBlocks, AllocateNothing) {
     kinematicVelocityBox(limits, q, qd, 1e-3, box);
     clikPoseTask(*data, target, Vec6::Zero(), Vec6::Constant(10.0), A_pose, b_pose);
     jointRangeTask(model, q, midRange(model), 1.0, A_n, b_n);
-    manipulabilityTask(*data, 1e-3, A_m, b_m);
+    manipulabilityTask(data->m, data->grad_m, 1e-3, 50.0, A_m, b_m);
     regularisationTask(model, A_n, b_n);
     checksum += box.upper(0) + b_pose(0) + b_m + A_n(0, 0);
   }
