@@ -44,5 +44,7 @@ target_link_libraries(teleloco PRIVATE teleloco_programs teleloco_cli_text telel
                       teleloco_timing_report CLI11::CLI11 nlohmann_json::nlohmann_json teleloco_flags)
 # The shipped files when the command line names none: installed, <prefix>/share/teleloco; else
 # this source tree's (firmware/data_paths.h).
-target_compile_definitions(teleloco PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           TELELOCO_VERSION="${PROJECT_VERSION}")
+# The path on data_paths.cpp alone: on every file it made a build in another folder (a fresh
+# clone) miss the compiler cache for all of them.
+set_source_files_properties(data_paths.cpp PROPERTIES COMPILE_DEFINITIONS TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(teleloco PRIVATE TELELOCO_VERSION="${PROJECT_VERSION}")

@@ -1,22 +1,26 @@
+# The source tree's path, in one translation unit (tests/support/source_dir.h says why).
+add_library(teleloco_source_dir STATIC support/source_dir.cpp)
+target_include_directories(teleloco_source_dir PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(teleloco_source_dir PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(teleloco_source_dir PRIVATE teleloco_flags)
+
 # Test support: the allocation counter and seeded random states.
 # An object library, so that every test links the counter (and the --wrap targets it defines)
 # even when it never uses the guard itself.
 add_library(teleloco_test_support OBJECT support/alloc_guard.cpp)
 target_include_directories(teleloco_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(teleloco_test_support PUBLIC teleloco_model GTest::gtest GTest::gtest_main
-                      PRIVATE teleloco_flags)
+target_link_libraries(teleloco_test_support PUBLIC teleloco_model teleloco_source_dir GTest::gtest
+                      GTest::gtest_main PRIVATE teleloco_flags)
 # Route malloc and friends called from the test's own objects (and the static project libraries)
 # through the counter; operator new is replaced in alloc_guard.cpp.
 target_link_options(teleloco_test_support INTERFACE
   "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign")
-target_compile_definitions(teleloco_test_support PUBLIC
-  TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The recorded closed-loop HQP ticks shared by bench_hqp and test_hqp_replay.
 add_library(teleloco_hqp_scenarios STATIC support/hqp_scenarios.cpp)
 target_include_directories(teleloco_hqp_scenarios PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(teleloco_hqp_scenarios PUBLIC teleloco_hqp teleloco_urdf PRIVATE teleloco_flags)
-target_compile_definitions(teleloco_hqp_scenarios PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(teleloco_hqp_scenarios PUBLIC teleloco_hqp teleloco_urdf teleloco_source_dir
+                      PRIVATE teleloco_flags)
 
 # The arm protocol's bench: the world's arm behind the arm server, the relay, a holding client
 # (shared by the driver's tests and its benchmark).
@@ -25,8 +29,7 @@ if(NOT TELELOCO_CONTROL_ONLY)
   add_library(teleloco_arm_rig STATIC support/arm_rig.cpp)
   target_include_directories(teleloco_arm_rig PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(teleloco_arm_rig PUBLIC teleloco_hal_linux teleloco_sim_devices teleloco_sim_network
-                        teleloco_urdf Threads::Threads PRIVATE teleloco_flags)
-  target_compile_definitions(teleloco_arm_rig PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                        teleloco_urdf teleloco_source_dir Threads::Threads PRIVATE teleloco_flags)
 endif()
 
 # KDL (Debian's orocos-kdl and kdl-parser) as the independent reference; host builds only.

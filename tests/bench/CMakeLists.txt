@@ -5,14 +5,13 @@ find_package(benchmark REQUIRED)
 
 if(NOT CMAKE_CROSSCOMPILING)
   add_executable(bench_model bench_model.cpp)
-  target_link_libraries(bench_model PRIVATE teleloco_urdf teleloco_kdl_reference
+  target_link_libraries(bench_model PRIVATE teleloco_urdf teleloco_kdl_reference teleloco_source_dir
                         benchmark::benchmark teleloco_flags)
-  target_compile_definitions(bench_model PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 add_executable(bench_hqp bench_hqp.cpp)
-target_link_libraries(bench_hqp PRIVATE teleloco_hqp_scenarios benchmark::benchmark teleloco_flags)
-target_compile_definitions(bench_hqp PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_hqp PRIVATE teleloco_hqp_scenarios teleloco_source_dir benchmark::benchmark
+                      teleloco_flags)
 
 # The simulation's real-time factor and the executive's per-tick time (host only: ODE).
 if(NOT TELELOCO_CONTROL_ONLY)
@@ -25,6 +24,5 @@ if(NOT TELELOCO_CONTROL_ONLY)
   target_link_libraries(bench_base_can PRIVATE teleloco_hal_linux teleloco_sim_devices benchmark::benchmark
                         teleloco_flags)
   add_executable(bench_sim bench_sim.cpp)
-  target_link_libraries(bench_sim PRIVATE teleloco_sim_run benchmark::benchmark teleloco_flags)
-  target_compile_definitions(bench_sim PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(bench_sim PRIVATE teleloco_sim_run teleloco_source_dir benchmark::benchmark teleloco_flags)
 endif()

@@ -10,6 +10,7 @@
 
 #include "firmware/sim/sim_report.h"
 #include "firmware/sim/sim_run.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
@@ -27,8 +28,8 @@ void simulate(benchmark::State& state, simrun::Experiment experiment, exec::Oper
   simrun::SimOptions o;
   o.experiment = experiment;
   o.interface = interface;
-  o.urdf = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
-  o.stack_config = std::string(TELELOCO_SOURCE_DIR) + "/config/follower_stack.yaml";
+  o.urdf = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
+  o.stack_config = std::string(teleloco::test::sourceDir()) + "/config/follower_stack.yaml";
   o.out = (std::filesystem::temp_directory_path() / "teleloco_bench_sim").string();
   o.time_limit = 20.0;
   for (auto _ : state) {

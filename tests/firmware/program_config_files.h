@@ -9,10 +9,11 @@
 #include <string>
 
 #include "hal/time.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco::programs {
 
-inline const std::string kSource = TELELOCO_SOURCE_DIR;
+inline const std::string kSource = teleloco::test::sourceDir();
 inline const std::string kHil = kSource + "/config/hil";
 inline const std::string kTemplates = kSource + "/config/templates";
 inline constexpr hal::Nanoseconds kMs = hal::kMillisecond;

@@ -10,6 +10,7 @@
 
 #include "firmware/sim/sim_report.h"
 #include "firmware/sim/sim_run.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco::test {
 
@@ -20,8 +21,8 @@ inline simrun::SimOptions simOptions(simrun::Experiment experiment, exec::Operat
   o.interface = interface;
   o.manipulability = manipulability;
   o.seed = seed;
-  o.urdf = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
-  o.stack_config = std::string(TELELOCO_SOURCE_DIR) + "/config/follower_stack.yaml";
+  o.urdf = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
+  o.stack_config = std::string(teleloco::test::sourceDir()) + "/config/follower_stack.yaml";
   o.out = (std::filesystem::temp_directory_path() / ("teleloco_sim_test_" + tag)).string();
   std::filesystem::remove_all(o.out);
   return o;

@@ -8,6 +8,7 @@
 
 #include "tests/firmware/json_reader.h"
 #include "tests/firmware/run_program.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco::test {
 namespace {
@@ -100,7 +101,7 @@ TEST(ModelCommand, AcceptsANegativeFirstValueAsASeparateArgument) {
 }
 
 TEST(ModelCommand, DefaultsAreTheProjectPandaFromBaseToFlange) {
-  const std::string urdf = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
+  const std::string urdf = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
   EXPECT_EQ(singleCall({"model", "--q", kQ}),
             singleCall({"model", "--urdf", urdf, "--root", "panda_link0", "--tip", "panda_link8",
                         "--q", kQ, "--qd", kZeros}));

@@ -12,6 +12,7 @@
 
 #include "tests/firmware/sim_runs.h"
 #include "tests/support/alloc_guard.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco::test {
 namespace {
@@ -243,7 +244,7 @@ TEST(SimRun, BadStartUpInputIsAClearErrorBeforeAnythingRuns) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/panda.urdf"), std::string::npos);
   }
   o = simOptions(Experiment::kPathTracking, Interface::kArm, true, 1, "bad");
-  o.stack_config = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";  // not YAML for the stack
+  o.stack_config = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";  // not YAML for the stack
   EXPECT_THROW(simrun::SimRun{o}, simrun::StartupError);
   EXPECT_FALSE(std::filesystem::exists(o.out + "/log.csv"));
 }

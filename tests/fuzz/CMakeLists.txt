@@ -21,7 +21,7 @@ function(teleloco_add_fuzzer name)
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   if(TELELOCO_FUZZ)
     add_executable(fuzz_${name} ${ARG_SOURCES})
-    target_link_libraries(fuzz_${name} PRIVATE teleloco_flags ${ARG_LIBS})
+    target_link_libraries(fuzz_${name} PRIVATE teleloco_flags teleloco_source_dir ${ARG_LIBS})
     target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     add_dependencies(fuzzers fuzz_${name})
@@ -36,7 +36,7 @@ function(teleloco_add_fuzzer name)
     set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${timeout} ENVIRONMENT "${lsan}")
   elseif(NOT TELELOCO_SANITIZE_THREAD)
     add_executable(fuzz_corpus_${name} ${ARG_SOURCES} corpus_runner.cpp)
-    target_link_libraries(fuzz_corpus_${name} PRIVATE teleloco_flags ${ARG_LIBS})
+    target_link_libraries(fuzz_corpus_${name} PRIVATE teleloco_flags teleloco_source_dir ${ARG_LIBS})
     target_include_directories(fuzz_corpus_${name} PRIVATE ${PROJECT_SOURCE_DIR})
     add_test(NAME FuzzCorpus.${name} COMMAND fuzz_corpus_${name} ${corpus})
     set_tests_properties(FuzzCorpus.${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${lsan}")
@@ -46,8 +46,10 @@ endfunction()
 # The harnesses (one per entry point; see each file's head for what it checks).
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-# The harnesses find the shipped files (models/, config/) in this source tree.
-add_compile_definitions(TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The harnesses find the shipped files (models/, config/) in this source tree: through
+# teleloco_source_dir (teleloco_add_fuzzer links it), and the one firmware file compiled here.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/firmware/data_paths.cpp PROPERTIES
+                            COMPILE_DEFINITIONS TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # What a harness that ticks the robot or the station links (fuzz_support.h's rigs).
 set(rig_libs teleloco_executive teleloco_hal_linux teleloco_urdf)
 

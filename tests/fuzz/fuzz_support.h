@@ -31,6 +31,7 @@
 #include "hal/linux/socket.h"
 #include "hal/linux/udp_can.h"
 #include "hal/linux/wire_bytes.h"
+#include "tests/support/source_dir.h"
 
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
                                                          void (*free_hook)(const volatile void*))
@@ -138,7 +139,7 @@ inline std::string text(const std::uint8_t* data, std::size_t size) {
 }
 
 inline std::string sourcePath(const std::string& relative) {
-  return std::string(TELELOCO_SOURCE_DIR) + "/" + relative;
+  return std::string(teleloco::test::sourceDir()) + "/" + relative;
 }
 
 // ------------------------------------------------------------------ framed messages

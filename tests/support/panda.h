@@ -5,11 +5,12 @@
 #include <string>
 
 #include "control/model/urdf_loader.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco::test {
 
 inline std::string pandaUrdfPath() {
-  return std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
+  return std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
 }
 
 inline const Model& pandaModel() {

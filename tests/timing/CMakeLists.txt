@@ -4,9 +4,9 @@
 find_program(VALGRIND valgrind)
 if(VALGRIND AND NOT TELELOCO_INSTRUMENTED AND NOT CMAKE_CROSSCOMPILING)
   add_executable(tick_instructions tick_instructions.cpp)
-  target_link_libraries(tick_instructions PRIVATE teleloco_sim_run teleloco_hqp_scenarios teleloco_flags)
+  target_link_libraries(tick_instructions PRIVATE teleloco_sim_run teleloco_hqp_scenarios teleloco_source_dir
+                        teleloco_flags)
   target_include_directories(tick_instructions PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(tick_instructions PRIVATE TELELOCO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The copy callgrind runs: without debug information its output is a tenth (tick_instructions.cpp).
   add_custom_command(TARGET tick_instructions POST_BUILD
                      COMMAND ${CMAKE_OBJCOPY} --strip-debug $<TARGET_FILE:tick_instructions>

@@ -30,6 +30,7 @@
 #include "firmware/sim/sim_run.h"
 #include "tests/support/hqp_scenarios.h"
 #include "tests/support/panda.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco::timing {
 namespace {
@@ -55,8 +56,8 @@ simrun::SimOptions simOptions(simrun::Experiment experiment, exec::OperatorInter
   o.experiment = experiment;
   o.interface = interface;
   o.seed = 1;
-  o.urdf = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
-  o.stack_config = std::string(TELELOCO_SOURCE_DIR) + "/config/follower_stack.yaml";
+  o.urdf = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
+  o.stack_config = std::string(teleloco::test::sourceDir()) + "/config/follower_stack.yaml";
   o.out = (std::filesystem::temp_directory_path() / "teleloco_tick_instructions").string();
   // Short trials with every phase: the approach, the switch, the drawing / the targets.
   o.length.path_turns = 0.25;

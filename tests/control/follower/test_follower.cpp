@@ -10,6 +10,7 @@
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
 #include "tests/support/alloc_guard.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
@@ -68,7 +69,7 @@ TEST(BaseTwistLimiter, WheelSaturationScalesTheWholeTwist) {
 
 class Impedance : public testing::Test {
  protected:
-  Model model_ = loadUrdfModel(std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf");
+  Model model_ = loadUrdfModel(std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf");
   Data data_;
   JointImpedanceSettings settings_;
 };

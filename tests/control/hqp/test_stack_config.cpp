@@ -8,11 +8,12 @@
 #include "control/hqp/stack_config.h"
 #include "control/model/urdf_loader.h"
 #include "tests/support/panda.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
 
-const std::string kSource = TELELOCO_SOURCE_DIR;
+const std::string kSource = teleloco::test::sourceDir();
 
 std::string shippedConfig() {
   std::ifstream in(kSource + "/config/follower_stack.yaml");

@@ -10,6 +10,7 @@
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
 #include "tests/support/alloc_guard.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
@@ -18,7 +19,7 @@ const VecN kErgonomic = (VecN() << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finish
 
 class LeaderArm : public testing::Test {
  protected:
-  Model model_ = loadUrdfModel(std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf");
+  Model model_ = loadUrdfModel(std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf");
   Data data_;
 
   void update(const VecN& q, const VecN& qd) {

@@ -10,6 +10,7 @@
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
 #include "tests/support/alloc_guard.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
@@ -97,7 +98,7 @@ TEST(MouseTeleoperation, EnteringManipulationStartsTheOffsetAgain) {
 TEST(ArmTeleoperation, EverySwitchIsBumplessOnTheLeaderAndTheFollowerReference) {
   // The leader arm moved slowly by the operator (scripted), keys switching every 0.4 s; the
   // follower tracks its reference perfectly.
-  const Model model = loadUrdfModel(std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf");
+  const Model model = loadUrdfModel(std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf");
   const VecN ergonomic = (VecN() << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785).finished();
   Data leader;
   updateModel(model, leader, ergonomic, VecN::Zero());

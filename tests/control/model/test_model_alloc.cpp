@@ -11,6 +11,7 @@
 #include "control/model/urdf_loader.h"
 #include "tests/support/alloc_guard.h"
 #include "tests/support/random_states.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
@@ -24,7 +25,7 @@ TEST(AllocationGuard, CountsAllocations) {
 }
 
 TEST(ModelAllocation, TenThousandFullUpdatesAllocateNothing) {
-  const Model model = loadUrdfModel(std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf");
+  const Model model = loadUrdfModel(std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf");
   auto data = std::make_unique<Data>();
   test::RandomStates random(model, 11);
   std::vector<VecN> qs, qds;

@@ -12,6 +12,7 @@
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
 #include "tests/support/random_states.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
@@ -22,7 +23,7 @@ constexpr double kStep = 1e-6;  // central finite-difference step
 class ModelIdentities : public testing::Test {
  protected:
   static void SetUpTestSuite() {
-    model_ = new Model(loadUrdfModel(std::string(TELELOCO_SOURCE_DIR) +
+    model_ = new Model(loadUrdfModel(std::string(teleloco::test::sourceDir()) +
                                      "/models/panda/panda.urdf"));
   }
   static void TearDownTestSuite() { delete model_; }
@@ -237,7 +238,7 @@ TEST_F(ModelIdentities, JointVelocityAndRangeIndices) {
 }
 
 TEST_F(ModelIdentities, GravityFollowsTheConfiguredDirection) {
-  const std::string path = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
+  const std::string path = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
   const Model sideways = loadUrdfModel(path, {"", "", Vec3(9.81, 0, 0)});
   Data d;
   const VecN q = random_.q();

@@ -10,6 +10,7 @@
 #include "control/model/urdf_loader.h"
 #include "tests/support/kdl_reference.h"
 #include "tests/support/random_states.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
@@ -17,7 +18,7 @@ namespace {
 constexpr int kConfigurations = 1000;
 constexpr double kRelative = 1e-9;
 
-const std::string kPanda = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
+const std::string kPanda = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
 
 /// ‖a − b‖ ≤ 1e-9 ‖b‖ (with a floor for quantities that are zero, like C q̇ at rest).
 template <typename A, typename B>

@@ -6,11 +6,12 @@
 #include <sstream>
 
 #include "control/model/urdf_loader.h"
+#include "tests/support/source_dir.h"
 
 namespace teleloco {
 namespace {
 
-const std::string kPanda = std::string(TELELOCO_SOURCE_DIR) + "/models/panda/panda.urdf";
+const std::string kPanda = std::string(teleloco::test::sourceDir()) + "/models/panda/panda.urdf";
 
 std::string pandaText() {
   std::ifstream in(kPanda);
