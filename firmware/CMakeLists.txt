@@ -1,11 +1,12 @@
 # firmware/: the teleloco program. Each subcommand lives in its own file and is registered in
-# teleloco_main.cpp; the text helpers are a library of their own so that tests can use them.
+# teleloco_main.cpp. offline/ holds what never runs per tick: `teleloco model` and `teleloco hqp`
+# and their text helpers (a library of their own so that tests can use them).
 find_package(CLI11 CONFIG REQUIRED)
 # JSON input of the offline tools; host build only, never in control/.
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_library(teleloco_cli_text number_list.cpp json_writer.cpp line_output.cpp)
+add_library(teleloco_cli_text offline/number_list.cpp offline/json_writer.cpp offline/line_output.cpp)
 target_include_directories(teleloco_cli_text PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_cli_text PRIVATE teleloco_flags)
 
@@ -38,7 +39,7 @@ add_library(teleloco_programs programs/program_run.cpp programs/stop_signal.cpp 
 target_link_libraries(teleloco_programs PUBLIC teleloco_program_config teleloco_sim_run CLI11::CLI11
                       PRIVATE teleloco_sim_network teleloco_urdf teleloco_flags)
 
-add_executable(teleloco teleloco_main.cpp model_command.cpp hqp_command.cpp hqp_json.cpp
+add_executable(teleloco teleloco_main.cpp offline/model_command.cpp offline/hqp_command.cpp offline/hqp_json.cpp
                sim/sim_command.cpp latency_command.cpp data_paths.cpp)
 target_link_libraries(teleloco PRIVATE teleloco_programs teleloco_cli_text teleloco_urdf teleloco_hqp teleloco_sim_run
                       teleloco_timing_report CLI11::CLI11 nlohmann_json::nlohmann_json teleloco_flags)

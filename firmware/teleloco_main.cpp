@@ -7,9 +7,9 @@
 #include <exception>
 #include <iostream>
 
-#include "firmware/hqp_command.h"
 #include "firmware/latency_command.h"
-#include "firmware/model_command.h"
+#include "firmware/offline/hqp_command.h"
+#include "firmware/offline/model_command.h"
 #include "firmware/programs/program_commands.h"
 #include "firmware/sim/sim_command.h"
 #include "firmware/subcommand.h"

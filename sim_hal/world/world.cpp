@@ -7,6 +7,7 @@
 
 #include <ode/ode.h>
 
+#include "sim_hal/world/mecanum_floor.h"
 #include "sim_hal/world/ode_arm.h"
 #include "sim_hal/world/settings_check.h"
 #include "sim_hal/world/wheel_drive.h"
@@ -43,7 +44,8 @@ double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 }  // namespace
 
 struct World::Impl {
-  Impl(const Model& m, const WorldSettings& s) : model(m), settings(s), drive(s.drive, s.step) {}
+  Impl(const Model& m, const WorldSettings& s)
+      : model(m), settings(s), drive(s.drive, s.step), floor(s.geometry) {}
   ~Impl() {
     if (world != nullptr) dWorldDestroy(world);  // destroys its bodies and joints too
   }
@@ -56,6 +58,7 @@ struct World::Impl {
   const Model& model;
   WorldSettings settings;
   WheelDrive drive;
+  MecanumFloor floor;
   dWorldID world = nullptr;
   dBodyID base = nullptr;
   dJointID plane = nullptr;
@@ -92,7 +95,7 @@ void World::Impl::buildBase() {
 
 void World::Impl::applyBaseServo() {
   drive.update();
-  const Vec3 twist_b = twistFromWheelSpeeds(settings.geometry, drive.speeds());
+  const Vec3 twist_b = floor.bodyTwist(drive.speeds());
   const double c = std::cos(yaw);
   const double s = std::sin(yaw);
   dJointSetPlane2DXParam(plane, dParamVel, c * twist_b.x() - s * twist_b.y());

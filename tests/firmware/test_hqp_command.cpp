@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "firmware/json_writer.h"
+#include "firmware/offline/json_writer.h"
 #include "tests/firmware/run_program.h"
 
 namespace teleloco::test {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <vector>
 
-#include "firmware/json_writer.h"
+#include "firmware/offline/json_writer.h"
 
 namespace teleloco::cli {
 namespace {

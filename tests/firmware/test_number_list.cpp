@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "firmware/number_list.h"
+#include "firmware/offline/number_list.h"
 
 namespace teleloco::cli {
 namespace {

@@ -64,9 +64,9 @@ teleloco_add_fuzzer(station_config SOURCES harness_station_config.cpp LIBS telel
 teleloco_add_fuzzer(world_config SOURCES harness_world_config.cpp LIBS teleloco_program_config ${rig_libs}
                     DICT program_config.dict)
 # The offline tools' line readers (their sources are the teleloco executable's).
-teleloco_add_fuzzer(hqp_json SOURCES harness_hqp_json.cpp ${PROJECT_SOURCE_DIR}/firmware/hqp_json.cpp
+teleloco_add_fuzzer(hqp_json SOURCES harness_hqp_json.cpp ${PROJECT_SOURCE_DIR}/firmware/offline/hqp_json.cpp
                     LIBS teleloco_hqp teleloco_wire nlohmann_json::nlohmann_json DICT hqp_json.dict)
-teleloco_add_fuzzer(model_batch SOURCES harness_model_batch.cpp ${PROJECT_SOURCE_DIR}/firmware/model_command.cpp
+teleloco_add_fuzzer(model_batch SOURCES harness_model_batch.cpp ${PROJECT_SOURCE_DIR}/firmware/offline/model_command.cpp
                     ${PROJECT_SOURCE_DIR}/firmware/data_paths.cpp
                     LIBS teleloco_cli_text teleloco_urdf teleloco_wire CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Per-tick decoders: a valid message or a counted drop; where the output feeds a controller, a tick.

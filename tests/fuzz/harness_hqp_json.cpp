@@ -12,7 +12,7 @@
 #include <memory>
 
 #include "control/hqp/general_rows.h"
-#include "firmware/hqp_json.h"
+#include "firmware/offline/hqp_json.h"
 
 namespace {
 

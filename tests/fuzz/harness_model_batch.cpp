@@ -14,8 +14,8 @@
 #include <sstream>
 #include <vector>
 
-#include "firmware/model_command.h"
-#include "firmware/number_list.h"
+#include "firmware/offline/model_command.h"
+#include "firmware/offline/number_list.h"
 
 namespace {
 

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 
+#include "sim_hal/world/mecanum_floor.h"
 #include "sim_hal/world/wheel_drive.h"
 #include "tests/sim_hal/world/world_test_support.h"
 
@@ -17,6 +19,36 @@ void holdArm(World& world, const Model& model, Data& data, const VecN& q0) {
 }
 
 int stepsFor(double seconds, double step) { return static_cast<int>(std::lround(seconds / step)); }
+
+// The world moves the base by its own rolling constraints (mecanum_floor.h); the controller
+// commands and odometers by its own map (control/base/mecanum.h). Two derivations of one robot:
+// any sign or lever-arm error in either breaks this.
+TEST(WorldDrive, TheFloorsRollingConstraintsAgreeWithTheControllersMecanumMap) {
+  const MecanumGeometry g = test::defaultSettings().geometry;
+  const MecanumFloor floor(g);
+  std::srand(7);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Vec3 twist = Vec3::Random();
+    EXPECT_TRUE(floor.bodyTwist(wheelSpeedsFromTwist(g, twist)).isApprox(twist, 1e-12)) << trial;
+    // Speeds that slip (not of the form M·twist): both take the least-squares twist.
+    const WheelSpeeds wheels = 10.0 * WheelSpeeds::Random();
+    EXPECT_TRUE(floor.bodyTwist(wheels).isApprox(twistFromWheelSpeeds(g, wheels), 1e-12)) << trial;
+  }
+}
+
+// The physical directions, independent of both maps: all wheels forward drive the base forward;
+// left wheels backward and right wheels forward turn it counter-clockwise (ω_z > 0) at
+// r·w / (half_length + half_width); front-left and rear-right backward, the others forward,
+// move it left (+y) at r·w.
+TEST(WorldDrive, TheFloorMovesTheBaseTheWayTheWheelsPushIt) {
+  const MecanumGeometry g = test::defaultSettings().geometry;
+  const MecanumFloor floor(g);
+  const double r = g.wheel_radius;
+  const double k = g.half_length + g.half_width;
+  EXPECT_TRUE(floor.bodyTwist(WheelSpeeds::Constant(2.0)).isApprox(Vec3(2.0 * r, 0.0, 0.0), 1e-12));
+  EXPECT_TRUE(floor.bodyTwist(WheelSpeeds(-2.0, 2.0, -2.0, 2.0)).isApprox(Vec3(0.0, 0.0, 2.0 * r / k), 1e-12));
+  EXPECT_TRUE(floor.bodyTwist(WheelSpeeds(-2.0, 2.0, 2.0, -2.0)).isApprox(Vec3(0.0, 2.0 * r, 0.0), 1e-12));
+}
 
 TEST(WorldDrive, WheelSpeedFollowsAStepWithTheLag) {
   WorldSettings s = test::defaultSettings();

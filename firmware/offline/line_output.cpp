@@ -1,4 +1,4 @@
-#include "firmware/line_output.h"
+#include "firmware/offline/line_output.h"
 
 #include <iostream>
 

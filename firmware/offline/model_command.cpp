@@ -1,4 +1,4 @@
-#include "firmware/model_command.h"
+#include "firmware/offline/model_command.h"
 
 #include <CLI/CLI.hpp>
 #include <cstddef>
@@ -17,9 +17,9 @@
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
 #include "firmware/data_paths.h"
-#include "firmware/json_writer.h"
-#include "firmware/line_output.h"
-#include "firmware/number_list.h"
+#include "firmware/offline/json_writer.h"
+#include "firmware/offline/line_output.h"
+#include "firmware/offline/number_list.h"
 
 namespace teleloco::cli {
 namespace {

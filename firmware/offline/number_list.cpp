@@ -1,4 +1,4 @@
-#include "firmware/number_list.h"
+#include "firmware/offline/number_list.h"
 
 #include <charconv>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "firmware/hqp_json.h"
+#include "firmware/offline/hqp_json.h"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "firmware/hqp_command.h"
+#include "firmware/offline/hqp_command.h"
 
 #include <CLI/CLI.hpp>
 #include <cstddef>
@@ -10,10 +10,10 @@
 
 #include "control/hqp/general_rows.h"
 #include "control/hqp/solver.h"
-#include "firmware/hqp_json.h"
-#include "firmware/json_writer.h"
-#include "firmware/line_output.h"
-#include "firmware/number_list.h"
+#include "firmware/offline/hqp_json.h"
+#include "firmware/offline/json_writer.h"
+#include "firmware/offline/line_output.h"
+#include "firmware/offline/number_list.h"
 
 namespace teleloco::cli {
 namespace {

@@ -1,4 +1,4 @@
-#include "firmware/json_writer.h"
+#include "firmware/offline/json_writer.h"
 
 #include <algorithm>
 #include <array>
