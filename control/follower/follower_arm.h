@@ -32,13 +32,15 @@ class FollowerArm {
   /// rate limit starts from tau.
   void reset(const VecN& q, const VecN& tau);
 
-  /// One tick. data: updateModel at the measured (q, q̇). hold: keep q_d (no HQP motion; q_d
+  /// One tick. data: updateModel at the measured (q, q̇), at least modelParts(). hold: keep q_d (no HQP motion; q_d
   /// only follows the arm if it is pushed further than max_joint_lag from it). dt [s]: the
   /// tick's step, used alike by the HQP's box and manipulability rows and by the integration
   /// of q_d. Returns the joint torque command [N·m]. Allocation-free, bounded.
   const VecN& update(const Data& data, const TipReference& reference, bool hold, double dt);
 
   void setTaskEnabled(TaskKind kind, bool enabled) { stack_.setEnabled(kind, enabled); }
+  /// What update() reads of the model update (its stack's parts): pass it to updateModel.
+  ModelParts modelParts() const { return stack_.modelParts(); }
 
   const VecN& velocityCommand() const { return qd_star_; }       ///< q̇* [rad/s]
   const VecN& jointReference() const { return reference_.position(); }  ///< q_d [rad]

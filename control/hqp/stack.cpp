@@ -99,6 +99,17 @@ TaskStack::TaskStack(const Model& model, const StackSettings& settings)
 
 void TaskStack::setEnabled(TaskKind kind, bool enabled) { enabled_[index(kind)] = enabled; }
 
+ModelParts TaskStack::modelParts() const {
+  bool dynamic = false;
+  for (int k = 0; k < settings_.level_count; ++k) {
+    const LevelSettings& ls = settings_.levels[static_cast<std::size_t>(k)];
+    for (int t = 0; t < ls.task_count; ++t) {
+      dynamic = dynamic || ls.tasks[static_cast<std::size_t>(t)].kind == TaskKind::kDynamicManipulability;
+    }
+  }
+  return ModelParts{.inertia = dynamic, .operational_space = false, .dynamic_manipulability = dynamic};
+}
+
 bool TaskStack::addTask(int level, const TaskSettings& task, const Data& data,
                         const TipReference& reference, double dt) {
   const double w = task.weight;

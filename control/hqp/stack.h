@@ -15,6 +15,7 @@
 #include "control/hqp/solver.h"
 #include "control/model/data.h"
 #include "control/model/model.h"
+#include "control/model/update.h"
 
 namespace teleloco {
 
@@ -87,6 +88,10 @@ class TaskStack {
                             const VecN& qd_previous) {
     return update(data, reference, qd_previous, settings_.dt);
   }
+
+  /// What of the model update the configured stack reads: the inertia and m_d only if it has
+  /// an eq. 16 task (enabled or not), never the operational space.
+  ModelParts modelParts() const;
 
   /// Switches every task of a kind on or off at run time (e.g. manipulability for the paper's
   /// comparison); a level left without tasks is skipped.

@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include "control/model/unroll.h"
+
 namespace teleloco {
 
 template <int n>
@@ -18,14 +20,18 @@ using Square = Eigen::Matrix<double, n, n>;
 /// as it was). False, with L partly written, if A is not numerically positive definite.
 template <int n>
 [[nodiscard]] bool choleskyFactor(const Square<n>& A, Square<n>& L) {
+  TELELOCO_UNROLL
   for (int j = 0; j < n; ++j) {
     double d = A(j, j);
+    TELELOCO_UNROLL
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > 0.0)) return false;  // also catches NaN
     L(j, j) = std::sqrt(d);
     const double inv = 1.0 / L(j, j);
+    TELELOCO_UNROLL
     for (int i = j + 1; i < n; ++i) {
       double s = A(i, j);
+      TELELOCO_UNROLL
       for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
       L(i, j) = s * inv;
     }
@@ -36,21 +42,44 @@ template <int n>
 /// A⁻¹ = L⁻ᵀ L⁻¹ from the lower factor of A.
 template <int n>
 void choleskyInverse(const Square<n>& L, Square<n>& A_inv) {
-  double M[n][n] = {};  // L⁻¹, lower triangular
+  double M[n][n];  // L⁻¹; only its lower triangle is written and read
+  TELELOCO_UNROLL
   for (int j = 0; j < n; ++j) {
     M[j][j] = 1.0 / L(j, j);
+    TELELOCO_UNROLL
     for (int i = j + 1; i < n; ++i) {
       double s = 0.0;
+      TELELOCO_UNROLL
       for (int k = j; k < i; ++k) s -= L(i, k) * M[k][j];
       M[i][j] = s / L(i, i);
     }
   }
+  TELELOCO_UNROLL
   for (int i = 0; i < n; ++i) {
+    TELELOCO_UNROLL
     for (int j = 0; j <= i; ++j) {
       double s = 0.0;
+      TELELOCO_UNROLL
       for (int k = i; k < n; ++k) s += M[k][i] * M[k][j];
       A_inv(i, j) = s;
       A_inv(j, i) = s;
+    }
+  }
+}
+
+/// The lower triangle of A Bᵀ (rows × rows) where that product is known to be symmetric (J Jᵀ,
+/// J H⁻¹ Jᵀ): half the products of a full one, and all choleskyFactor reads.
+template <int rows, int cols>
+void lowerProductTranspose(const Eigen::Matrix<double, rows, cols>& A,
+                           const Eigen::Matrix<double, rows, cols>& B, Square<rows>& out) {
+  TELELOCO_UNROLL
+  for (int j = 0; j < rows; ++j) {
+    TELELOCO_UNROLL
+    for (int i = j; i < rows; ++i) {
+      double s = 0.0;
+      TELELOCO_UNROLL
+      for (int k = 0; k < cols; ++k) s += A(i, k) * B(j, k);
+      out(i, j) = s;
     }
   }
 }

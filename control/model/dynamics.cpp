@@ -1,6 +1,7 @@
 #include "control/model/dynamics.h"
 
 #include "control/model/cholesky.h"
+#include "control/model/unroll.h"
 
 namespace teleloco {
 namespace {
@@ -15,6 +16,7 @@ void newtonEuler(const Model& model, Data& data, const VecN& qd, const VecN& qdd
   Vec3 w_dot = Vec3::Zero();
   Vec3 a = a_root;  // acceleration of the previous joint origin
   Vec3 p_prev = Vec3::Zero();
+  TELELOCO_UNROLL
   for (std::size_t i = 0; i < kDof; ++i) {
     const auto j = static_cast<Eigen::Index>(i);
     const Vec3& p = data.oMi[i].p;
@@ -33,6 +35,7 @@ void newtonEuler(const Model& model, Data& data, const VecN& qd, const VecN& qdd
   Vec3 f = Vec3::Zero();    // force transmitted through joint i+1
   Vec3 n = Vec3::Zero();    // moment transmitted through joint i+1, about its origin
   Vec3 p_next = Vec3::Zero();
+  TELELOCO_UNROLL
   for (int i = kDof - 1; i >= 0; --i) {
     const auto k = static_cast<std::size_t>(i);
     const Vec3& p = data.oMi[k].p;
@@ -53,6 +56,7 @@ void rnea(const Model& model, Data& data, const VecN& qd, const VecN& qdd) {
 void computeGravity(const Model& model, Data& data) {
   double mass = 0.0;
   Vec3 first_moment = Vec3::Zero();  // Σ m_j c_j over the subtree
+  TELELOCO_UNROLL
   for (int i = kDof - 1; i >= 0; --i) {
     const auto k = static_cast<std::size_t>(i);
     mass += model.body[k].mass;
@@ -71,11 +75,13 @@ void computeInertiaMatrix(const Model& model, Data& data) {
   // and rotational inertia. H(j, i) is the momentum it gets from a unit rate of joint i,
   // projected on joint j's motion.
   std::array<Vec3, kDof> origin_velocity;  // velocity of the root origin for unit rate of joint j
+  TELELOCO_UNROLL
   for (std::size_t j = 0; j < kDof; ++j) origin_velocity[j] = data.oMi[j].p.cross(data.z[j]);
 
   double mass = 0.0;
   Vec3 first_moment = Vec3::Zero();
   Mat3 rot_inertia = Mat3::Zero();
+  TELELOCO_UNROLL
   for (int i = kDof - 1; i >= 0; --i) {
     const auto k = static_cast<std::size_t>(i);
     const double m = model.body[k].mass;
@@ -88,6 +94,7 @@ void computeInertiaMatrix(const Model& model, Data& data) {
     const Vec3& v = origin_velocity[k];
     const Vec3 angular = rot_inertia * z + first_moment.cross(v);
     const Vec3 linear = mass * v - first_moment.cross(z);
+    TELELOCO_UNROLL
     for (int j = 0; j <= i; ++j) {
       const auto l = static_cast<std::size_t>(j);
       const double h = data.z[l].dot(angular) + origin_velocity[l].dot(linear);
@@ -112,17 +119,20 @@ void coriolisMatrix(const Model& model, const Data& data, const std::array<Vec3,
   // C = Σ_i m_i J_vᵀ J̇_v + J_ωᵀ (I_i J̇_ω + [ω_i×] I_i J_ω) over the bodies' CoM Jacobians.
   C.setZero();
   std::array<Vec3, kDof> z_dot;
+  TELELOCO_UNROLL
   for (std::size_t j = 0; j < kDof; ++j) z_dot[j] = omega[j].cross(data.z[j]);
 
   std::array<Vec3, kDof> jv;      // CoM Jacobian columns (linear) of body i
   std::array<Vec3, kDof> jv_dot;  // their time derivatives
   std::array<Vec3, kDof> rot;     // I ż_b + ω × I z_b
+  TELELOCO_UNROLL
   for (int i = 0; i < kDof; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const Vec3& c = data.com[k];
     const Vec3 v_com = v_joint[k] + omega[k].cross(c - data.oMi[k].p);
     const Mat3& I = data.inertia[k];
     const double m = model.body[k].mass;
+    TELELOCO_UNROLL
     for (int b = 0; b <= i; ++b) {
       const auto l = static_cast<std::size_t>(b);
       const Vec3 lever = c - data.oMi[l].p;
@@ -130,8 +140,10 @@ void coriolisMatrix(const Model& model, const Data& data, const std::array<Vec3,
       jv_dot[l] = z_dot[l].cross(lever) + data.z[l].cross(v_com - v_joint[l]);
       rot[l] = I * z_dot[l] + omega[k].cross(I * data.z[l]);
     }
+    TELELOCO_UNROLL
     for (int a = 0; a <= i; ++a) {
       const auto la = static_cast<std::size_t>(a);
+      TELELOCO_UNROLL
       for (int b = 0; b <= i; ++b) {
         const auto lb = static_cast<std::size_t>(b);
         C(a, b) += m * jv[la].dot(jv_dot[lb]) + data.z[la].dot(rot[lb]);

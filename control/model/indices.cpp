@@ -2,11 +2,12 @@
 
 #include "control/model/cholesky.h"
 #include "control/model/dynamics.h"
+#include "control/model/unroll.h"
 
 namespace teleloco {
 void computeManipulability(Data& data) {
   Mat6 jjt;
-  jjt.noalias() = data.J * data.J.transpose();
+  lowerProductTranspose(data.J, data.J, jjt);
   Mat6 L;
   if (!choleskyFactor<6>(jjt, L)) {
     data.m = 0.0;
@@ -27,6 +28,7 @@ VecN jacobianDerivativeContraction(const Data& data, const Jacobian& W) {
   // giving J_v,k · Σ_{i<k} W_v,i × z_i.
   Vec3 suffix = Vec3::Zero();
   std::array<Vec3, kDof> suffix_sum;
+  TELELOCO_UNROLL
   for (int i = kDof - 1; i >= 0; --i) {
     suffix += data.J.col(i).head<3>().cross(W.col(i).head<3>()) +
               data.J.col(i).tail<3>().cross(W.col(i).tail<3>());
@@ -34,6 +36,7 @@ VecN jacobianDerivativeContraction(const Data& data, const Jacobian& W) {
   }
   VecN out;
   Vec3 prefix = Vec3::Zero();
+  TELELOCO_UNROLL
   for (int k = 0; k < kDof; ++k) {
     const auto l = static_cast<std::size_t>(k);
     out(k) = data.z[l].dot(suffix_sum[l]) + data.J.col(k).head<3>().dot(prefix);
@@ -59,8 +62,10 @@ VecN dynamicManipulabilityGradient(const Model& model, const Data& data) {
   std::array<Vec3, kDof> v_joint;
   MatN C_k;
   VecN gradient;
+  TELELOCO_UNROLL
   for (int k = 0; k < kDof; ++k) {
     const auto kk = static_cast<std::size_t>(k);
+    TELELOCO_UNROLL
     for (std::size_t j = 0; j < kDof; ++j) {
       omega[j] = j >= kk ? data.z[kk] : Vec3::Zero();
       v_joint[j] = j > kk ? Vec3(data.z[kk].cross(data.oMi[j].p - data.oMi[kk].p)) : Vec3::Zero();
@@ -73,7 +78,7 @@ VecN dynamicManipulabilityGradient(const Model& model, const Data& data) {
 
 void computeDynamicManipulability(Data& data) {
   Mat6 weighted;
-  weighted.noalias() = data.JHinv * data.JHinv.transpose();  // J H⁻¹ H⁻ᵀ Jᵀ
+  lowerProductTranspose(data.JHinv, data.JHinv, weighted);  // J H⁻¹ H⁻ᵀ Jᵀ
   Mat6 L;
   data.m_dyn = choleskyFactor<6>(weighted, L) ? sqrtDeterminant<6>(L) : 0.0;
 }

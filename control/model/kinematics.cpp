@@ -1,4 +1,5 @@
 #include "control/model/kinematics.h"
+#include "control/model/unroll.h"
 
 #include <cmath>
 
@@ -25,14 +26,20 @@ Mat3 rotateAboutAxis(const Mat3& R, const Vec3& axis, double angle) {
 
 void forwardKinematics(const Model& model, Data& data, const VecN& q) {
   data.q = q;
+  // Body i's frame in its parent's is the fixed joint placement F turned about the joint axis:
+  // F·Rot(axis, q_i). That local product does not depend on the chain, so each body costs the
+  // chain one rotation product, not two.
   Pose parent;  // the root frame
+  TELELOCO_UNROLL
   for (std::size_t i = 0; i < kDof; ++i) {
-    const Pose joint = parent * model.parent_to_joint[i];
+    const Pose& placement = model.parent_to_joint[i];
     const Vec3& axis = model.axis[i];
+    const Mat3 local = rotateAboutAxis(placement.R, axis, q(static_cast<Eigen::Index>(i)));
+    const Vec3 axis_in_parent = placement.R * axis;
     Pose& body = data.oMi[i];
-    body.R = rotateAboutAxis(joint.R, axis, q(static_cast<Eigen::Index>(i)));
-    body.p = joint.p;
-    data.z[i] = joint.R * axis;
+    body.R.noalias() = parent.R * local;
+    body.p = parent.act(placement.p);
+    data.z[i].noalias() = parent.R * axis_in_parent;
     data.com[i] = body.act(model.body[i].com);
     data.inertia[i] = body.R * model.body[i].inertia * body.R.transpose();
     parent = body;
@@ -42,6 +49,7 @@ void forwardKinematics(const Model& model, Data& data, const VecN& q) {
 
 void computeJacobian(Data& data) {
   const Vec3& tip = data.oMtip.p;
+  TELELOCO_UNROLL
   for (int i = 0; i < kDof; ++i) {
     const auto k = static_cast<std::size_t>(i);
     data.J.col(i).head<3>() = data.z[k].cross(tip - data.oMi[k].p);
@@ -54,6 +62,7 @@ void computeVelocities(Data& data, const VecN& qd) {
   Vec3 w = Vec3::Zero();       // angular velocity of the previous body
   Vec3 v = Vec3::Zero();       // velocity of the previous joint origin (root origin at rest)
   Vec3 p_prev = Vec3::Zero();
+  TELELOCO_UNROLL
   for (std::size_t i = 0; i < kDof; ++i) {
     const Vec3& p = data.oMi[i].p;
     v += w.cross(p - p_prev);  // joint i's origin is a point of body i−1
@@ -64,6 +73,8 @@ void computeVelocities(Data& data, const VecN& qd) {
   }
   const Vec3 v_tip = v + w.cross(data.oMtip.p - p_prev);
   data.tip_twist << v_tip, w;
+
+  TELELOCO_UNROLL
 
   for (int i = 0; i < kDof; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -79,6 +90,7 @@ void computeVelocities(Data& data, const VecN& qd) {
 Jacobian jacobianPartialDerivative(const Data& data, int k) {
   Jacobian dJ;
   const Vec3& z_k = data.z[static_cast<std::size_t>(k)];
+  TELELOCO_UNROLL
   for (int i = 0; i < kDof; ++i) {
     if (i >= k) {
       // Joint k rotates column i's axis and lever arm rigidly.

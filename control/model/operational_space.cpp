@@ -5,8 +5,8 @@
 namespace teleloco {
 
 void computeOperationalSpace(Data& data, const OperationalSpaceSettings& settings) {
-  Mat6 inverse_inertia;
-  inverse_inertia.noalias() = data.JHinv * data.J.transpose();
+  Mat6 inverse_inertia;  // J H⁻¹ Jᵀ
+  lowerProductTranspose(data.JHinv, data.J, inverse_inertia);
   double damping = 0.0;
   if (data.m < settings.manipulability_threshold) {
     const double ratio = 1.0 - data.m / settings.manipulability_threshold;

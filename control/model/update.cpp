@@ -7,17 +7,19 @@
 namespace teleloco {
 
 void updateModel(const Model& model, Data& data, const VecN& q, const VecN& qd,
-                 const OperationalSpaceSettings& settings) {
+                 const ModelParts& parts, const OperationalSpaceSettings& settings) {
   forwardKinematics(model, data, q);
   computeJacobian(data);
   computeVelocities(data, qd);
   computeGravity(model, data);
   computeCoriolisTorque(model, data, qd);
-  computeInertiaMatrix(model, data);
-  factorizeInertia(data);
+  if (parts.inertia || parts.operational_space || parts.dynamic_manipulability) {
+    computeInertiaMatrix(model, data);
+    factorizeInertia(data);
+  }
   computeManipulability(data);
-  computeOperationalSpace(data, settings);
-  computeDynamicManipulability(data);
+  if (parts.operational_space) computeOperationalSpace(data, settings);
+  if (parts.dynamic_manipulability) computeDynamicManipulability(data);
 }
 
 }  // namespace teleloco

@@ -60,7 +60,8 @@ void RobotSystem::start() {
   if (devices_.follower.read(follower_state_) != hal::Status::kOk || !finite(follower_state_.q)) {
     throw std::runtime_error(std::string(devices_.follower.name()) + ": no valid first state");
   }
-  updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
+  updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq),
+              follower_.modelParts());
   follower_.reset(follower_data_.q, toVec(follower_state_.tau_measured));
   follower_released_ = false;
   follower_command_ = {};
@@ -119,7 +120,10 @@ void RobotSystem::readDevices(hal::Nanoseconds now) {
   const bool arm_kept_pace = ok && follower_state_.sequence > previous_sequence + 1;
   late_in_row_ = elapsed > kLate && arm_kept_pace ? late_in_row_ + 1 : 0;
   fault(late_in_row_ <= settings_.overrun_limit, kFaultOverrun);
-  if (ok) updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq));
+  if (ok) {
+    updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq),
+                follower_.modelParts());
+  }
   fault(base_ok_, kFaultBaseState);
 }
 

@@ -5,7 +5,7 @@ find_package(benchmark REQUIRED)
 
 if(NOT CMAKE_CROSSCOMPILING)
   add_executable(bench_model bench_model.cpp)
-  target_link_libraries(bench_model PRIVATE teleloco_urdf teleloco_kdl_reference teleloco_source_dir
+  target_link_libraries(bench_model PRIVATE teleloco_urdf teleloco_hqp teleloco_kdl_reference teleloco_source_dir
                         benchmark::benchmark teleloco_flags)
 endif()
 

@@ -37,4 +37,13 @@ BENCHMARK(BM_HqpTick)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->MinTime(1.0);
 }  // namespace
 }  // namespace teleloco
 
-int main(int argc, char** argv) { return teleloco::bench::runBenchmarks(argc, argv); }
+int main(int argc, char** argv) {
+  const int status = teleloco::bench::runBenchmarks(argc, argv);
+  if (status != 0) return status;
+  for (int which = 0; which < 4; ++which) {
+    const std::string name = std::string("HQP tick: ") + teleloco::test::hqpScenarioName(which);
+    teleloco::bench::printMedianTarget(name, 1.5);
+    teleloco::bench::printTailTarget(name, 3.0);
+  }
+  return 0;
+}

@@ -1,10 +1,12 @@
 // The full per-tick model update (FK, J, J̇q̇, g, C q̇, H, H⁻¹, Λ, N, m, ∇m), teleloco against
-// KDL doing the same work, on the same seeded set of states, in the same run.
+// KDL doing the same work, on the same seeded set of states, in the same run; and the follower's
+// own per-tick set (what the shipped stack reads: FollowerArm::modelParts).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Cholesky>
 #include <memory>
 
+#include "control/hqp/stack.h"
 #include "control/model/update.h"
 #include "control/model/urdf_loader.h"
 #include "tests/support/panda.h"
@@ -47,6 +49,21 @@ void BM_TelelocoFullUpdate(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_TelelocoFullUpdate)->MinTime(1.0);
+
+void BM_FollowerUpdate(benchmark::State& state) {
+  const Model& model = test::pandaModel();
+  const States& s = states(model);
+  const ModelParts parts = TaskStack(model, StackSettings::paperDefaults()).modelParts();
+  auto data = std::make_unique<Data>();
+  std::size_t i = 0;
+  bench::timeEachCall(state, "teleloco follower's set", [&] {
+    updateModel(model, *data, s.q[i], s.qd[i], parts);
+    benchmark::DoNotOptimize(data->grad_m);
+    benchmark::DoNotOptimize(data->c);
+    i = (i + 1) % kStates;
+  });
+}
+BENCHMARK(BM_FollowerUpdate)->MinTime(1.0);
 
 /// What a KDL user writes for the same update: KDL's solvers for FK, J, J̇q̇, g, C q̇ and H, and
 /// Eigen for H⁻¹, Λ, N, m and ∇m (∂J/∂q_k from KDL's Jacobian columns in closed form, the
@@ -108,5 +125,9 @@ int main(int argc, char** argv) {
   if (status != 0) return status;
   teleloco::bench::printRatio("full model update, KDL / teleloco", "KDL full update",
                               "teleloco full update");
+  teleloco::bench::printMedianTarget("teleloco full update", 1.5);
+  teleloco::bench::printRatioTarget("KDL full update", "teleloco full update", 6.0);
+  teleloco::bench::printRatio("follower's set against KDL's full update", "KDL full update",
+                              "teleloco follower's set");
   return 0;
 }

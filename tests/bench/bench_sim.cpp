@@ -68,6 +68,11 @@ int main(int argc, char** argv) {
     std::printf("%-32s %9.1fx %14.2f %13.1f %17.2f %15.2f\n", r.name.c_str(), r.rtf, r.tick_mean_us,
                 r.tick_max_us, r.follower_mean_us, r.leader_mean_us);
   }
+  constexpr double kTargetFactor = 50.0;  // issue 13: both interfaces at least 50× real time
+  for (const auto& r : teleloco::rows()) {
+    std::printf("target: %s %.1fx real time >= %.0fx: %s\n", r.name.c_str(), r.rtf, kTargetFactor,
+                r.rtf >= kTargetFactor ? "met" : "NOT met");
+  }
   benchmark::Shutdown();
   return 0;
 }

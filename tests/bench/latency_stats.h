@@ -85,6 +85,34 @@ inline void printRatio(const std::string& label, const std::string& slow, const 
               a->second.median_ns / b->second.median_ns, slow.c_str(), fast.c_str());
 }
 
+/// Prints a median beside its target (issue 13's figures), so a reader sees met / not met.
+inline void printMedianTarget(const std::string& name, double target_us) {
+  const auto it = summaries().find(name);
+  if (it == summaries().end()) return;
+  const double median_us = it->second.median_ns / 1e3;
+  std::printf("target: %s median %.3f us <= %.3f us: %s\n", name.c_str(), median_us, target_us,
+              median_us <= target_us ? "met" : "NOT met");
+}
+
+inline void printTailTarget(const std::string& name, double target_us) {
+  const auto it = summaries().find(name);
+  if (it == summaries().end()) return;
+  const double p99_us = it->second.p99_ns / 1e3;
+  std::printf("target: %s p99 %.3f us <= %.3f us: %s\n", name.c_str(), p99_us, target_us,
+              p99_us <= target_us ? "met" : "NOT met");
+}
+
+/// The same for a slow / fast median ratio that must reach `target`.
+inline void printRatioTarget(const std::string& slow, const std::string& fast, double target) {
+  const auto& all = summaries();
+  const auto a = all.find(slow);
+  const auto b = all.find(fast);
+  if (a == all.end() || b == all.end() || b->second.median_ns <= 0.0) return;
+  const double ratio = a->second.median_ns / b->second.median_ns;
+  std::printf("target: %s / %s %.2fx >= %.1fx: %s\n", slow.c_str(), fast.c_str(), ratio, target,
+              ratio >= target ? "met" : "NOT met");
+}
+
 /// The benchmark programs' main: run, then the per-call table.
 inline int runBenchmarks(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);

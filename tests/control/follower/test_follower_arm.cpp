@@ -196,6 +196,38 @@ TEST(FollowerArm, TheStepOfTheTickKeepsTheReferenceInsideThePositionLimit) {
   }
 }
 
+// The follower computes only the model parts its stack reads (FollowerArm::modelParts): the
+// torques must be the same, to the bit, as from the full update, with the paper's stack (no
+// inertia, no operational space) and with eq. 16's task (the inertia and m_d).
+TEST(FollowerArm, ItsModelPartsGiveTheTorquesOfTheFullUpdate) {
+  StackSettings with_dynamic = StackSettings::paperDefaults();
+  with_dynamic.levels[1].tasks[1] = {TaskKind::kDynamicManipulability, 1e3, 1.0, VecN::Zero()};
+  for (const bool dynamic : {false, true}) {
+    const StackSettings stack = dynamic ? with_dynamic : StackSettings::paperDefaults();
+    Plant plant(kReady);
+    FollowerArm full(plant.model, stack, JointImpedanceSettings{});
+    FollowerArm partial(plant.model, stack, JointImpedanceSettings{});
+    const ModelParts parts = partial.modelParts();
+    EXPECT_FALSE(parts.operational_space);
+    EXPECT_EQ(parts.dynamic_manipulability, dynamic);
+    EXPECT_EQ(parts.inertia, dynamic);
+    Data data;  // updated with the follower's parts only, from a blank workspace
+    updateModel(plant.model, data, plant.q, plant.qd, parts);
+    full.reset(plant.q, plant.data.g);
+    partial.reset(data.q, data.g);
+    TipReference ref;
+    ref.pose = plant.data.oMtip;
+    for (int i = 0; i < 2000; ++i) {
+      ref.pose.p.y() = plant.data.oMtip.p.y() + 0.1 * std::sin(i * 2e-3);
+      const VecN tau = full.update(plant.data, ref, false, 1e-3);
+      const VecN& tau_partial = partial.update(data, ref, false, 1e-3);
+      ASSERT_EQ(tau, tau_partial) << "tick " << i;
+      plant.step(tau, 1e-3);
+      updateModel(plant.model, data, plant.q, plant.qd, parts);
+    }
+  }
+}
+
 TEST(FollowerArm, UpdatesWithoutAllocating) {
   Plant plant(kReady);
   FollowerArm arm(plant.model, StackSettings::paperDefaults(), JointImpedanceSettings{});
