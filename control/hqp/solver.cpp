@@ -194,8 +194,16 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
             rhs(m + i) = -weight * x(i);
           }
         }
-        lsq.compute(M);
-        minimumNormSolve(lsq, lsq.rank(settings_.rank_tolerance * a_scale), rhs, y);
+        if (d == 1) {
+          // One free direction (a 7-DoF arm under a 6-row pose task): the least-squares step
+          // along it in closed form, with the QR's rank test (|R₀₀| = ‖M‖).
+          const double norm2 = M.col(0).squaredNorm();
+          y.resize(1);
+          y(0) = std::sqrt(norm2) > settings_.rank_tolerance * a_scale ? M.col(0).dot(rhs) / norm2 : 0.0;
+        } else {
+          lsq.compute(M);
+          minimumNormSolve(lsq, lsq.rank(settings_.rank_tolerance * a_scale), rhs, y);
+        }
         if (all_free) {
           step = y;
         } else {
@@ -264,13 +272,25 @@ void BasicSolver<N>::narrowNullspace(const Level& level) {
   const Eigen::Index m = level.A.rows();
   const Eigen::Index dz = Z_.cols();
   if (m == 0 || dz == 0) return;
+  const double threshold = settings_.rank_tolerance * level.A.cwiseAbs().maxCoeff();
+  if (dz == 1) {
+    // One direction left: the level's rows either move along it (then none is left; the QR of
+    // the 1 × m row (A Z)ᵀ has |R₀₀| = its largest entry) or they do not.
+    double largest = 0.0;
+    for (Eigen::Index r = 0; r < m; ++r) largest = std::max(largest, std::abs(level.A.row(r).dot(Z_.col(0))));
+    if (largest > threshold) {
+      Z_.resize(N, 0);
+      z_is_identity_ = false;
+    }
+    return;
+  }
   SmallQr<N, N + kMaxRows> qr;
   if (z_is_identity_) {
     qr.compute(level.A.transpose());
   } else {
     qr.compute((level.A * Z_).transpose());  // dz × m
   }
-  const Eigen::Index rank = qr.rank(settings_.rank_tolerance * level.A.cwiseAbs().maxCoeff());
+  const Eigen::Index rank = qr.rank(threshold);
   if (rank == 0) return;
   // The directions of Z_ orthogonal to this level's rows (in Z_'s coordinates).
   Small<N> free;
