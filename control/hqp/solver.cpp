@@ -194,16 +194,8 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
             rhs(m + i) = -weight * x(i);
           }
         }
-        if (d == 1) {
-          // One free direction (a 7-DoF arm under a 6-row pose task): the least-squares step
-          // along it in closed form, with the QR's rank test (|R₀₀| = ‖M‖).
-          const double norm2 = M.col(0).squaredNorm();
-          y.resize(1);
-          y(0) = std::sqrt(norm2) > settings_.rank_tolerance * a_scale ? M.col(0).dot(rhs) / norm2 : 0.0;
-        } else {
-          lsq.compute(M);
-          minimumNormSolve(lsq, lsq.rank(settings_.rank_tolerance * a_scale), rhs, y);
-        }
+        lsq.compute(M);
+        minimumNormSolve(lsq, lsq.rank(settings_.rank_tolerance * a_scale), rhs, y);
         if (all_free) {
           step = y;
         } else {
