@@ -8,6 +8,18 @@
 namespace teleloco {
 namespace {
 std::size_t index(TaskKind kind) { return static_cast<std::size_t>(kind); }
+
+/// What of the model update the stack reads: H and m_d only for an eq. 16 task.
+ModelParts partsRead(const StackSettings& settings) {
+  bool dynamic = false;
+  for (int k = 0; k < settings.level_count; ++k) {
+    const LevelSettings& ls = settings.levels[static_cast<std::size_t>(k)];
+    for (int t = 0; t < ls.task_count; ++t) {
+      dynamic = dynamic || ls.tasks[static_cast<std::size_t>(t)].kind == TaskKind::kDynamicManipulability;
+    }
+  }
+  return ModelParts{.inertia = dynamic, .operational_space = false, .dynamic_manipulability = dynamic};
+}
 }  // namespace
 
 const char* toString(TaskKind kind) {
@@ -93,22 +105,12 @@ TaskStack::TaskStack(const Model& model, const StackSettings& settings)
     : model_(model),
       settings_(settings),
       limits_(kinematicLimits(model, settings.qdd_max)),
-      solver_(settings.solver) {
+      solver_(settings.solver),
+      model_parts_(partsRead(settings)) {
   enabled_.fill(true);
 }
 
 void TaskStack::setEnabled(TaskKind kind, bool enabled) { enabled_[index(kind)] = enabled; }
-
-ModelParts TaskStack::modelParts() const {
-  bool dynamic = false;
-  for (int k = 0; k < settings_.level_count; ++k) {
-    const LevelSettings& ls = settings_.levels[static_cast<std::size_t>(k)];
-    for (int t = 0; t < ls.task_count; ++t) {
-      dynamic = dynamic || ls.tasks[static_cast<std::size_t>(t)].kind == TaskKind::kDynamicManipulability;
-    }
-  }
-  return ModelParts{.inertia = dynamic, .operational_space = false, .dynamic_manipulability = dynamic};
-}
 
 bool TaskStack::addTask(int level, const TaskSettings& task, const Data& data,
                         const TipReference& reference, double dt) {

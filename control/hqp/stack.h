@@ -91,7 +91,7 @@ class TaskStack {
 
   /// What of the model update the configured stack reads: the inertia and m_d only if it has
   /// an eq. 16 task (enabled or not), never the operational space.
-  ModelParts modelParts() const;
+  ModelParts modelParts() const { return model_parts_; }
 
   /// Switches every task of a kind on or off at run time (e.g. manipulability for the paper's
   /// comparison); a level left without tasks is skipped.
@@ -113,6 +113,7 @@ class TaskStack {
   hqp::Solver solver_;
   VelocityBox box_;
   hqp::Result rejected_{};  ///< the answer to a tick with an unusable dt
+  ModelParts model_parts_;  ///< from the settings, at construction
 };
 
 }  // namespace teleloco

@@ -1,7 +1,8 @@
 #include "control/model/kinematics.h"
-#include "control/model/unroll.h"
 
 #include <cmath>
+
+#include "control/model/unroll.h"
 
 namespace teleloco {
 namespace {
@@ -74,8 +75,8 @@ void computeVelocities(Data& data, const VecN& qd) {
   const Vec3 v_tip = v + w.cross(data.oMtip.p - p_prev);
   data.tip_twist << v_tip, w;
 
-  TELELOCO_UNROLL
 
+  TELELOCO_UNROLL
   for (int i = 0; i < kDof; ++i) {
     const auto k = static_cast<std::size_t>(i);
     // The axis of joint i turns with body i (its own rotation leaves it unchanged).

@@ -42,8 +42,8 @@ int main(int argc, char** argv) {
   if (status != 0) return status;
   for (int which = 0; which < 4; ++which) {
     const std::string name = std::string("HQP tick: ") + teleloco::test::hqpScenarioName(which);
-    teleloco::bench::printMedianTarget(name, 1.5);
-    teleloco::bench::printTailTarget(name, 3.0);
+    teleloco::bench::printLatencyTarget(name, "median", &teleloco::bench::LatencySummary::median_ns, 1.5);
+    teleloco::bench::printLatencyTarget(name, "p99", &teleloco::bench::LatencySummary::p99_ns, 3.0);
   }
   return 0;
 }

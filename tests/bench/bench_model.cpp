@@ -125,7 +125,8 @@ int main(int argc, char** argv) {
   if (status != 0) return status;
   teleloco::bench::printRatio("full model update, KDL / teleloco", "KDL full update",
                               "teleloco full update");
-  teleloco::bench::printMedianTarget("teleloco full update", 1.5);
+  teleloco::bench::printLatencyTarget("teleloco full update", "median",
+                                      &teleloco::bench::LatencySummary::median_ns, 1.5);
   teleloco::bench::printRatioTarget("KDL full update", "teleloco full update", 6.0);
   teleloco::bench::printRatio("follower's set against KDL's full update", "KDL full update",
                               "teleloco follower's set");

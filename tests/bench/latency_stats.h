@@ -75,40 +75,41 @@ inline void printSummaryTable() {
   }
 }
 
+/// The summary kept under name, or null if that benchmark did not run.
+inline const LatencySummary* summaryOf(const std::string& name) {
+  const auto it = summaries().find(name);
+  return it == summaries().end() ? nullptr : &it->second;
+}
+
+/// slow / fast of the medians; 0 if either did not run.
+inline double medianRatio(const std::string& slow, const std::string& fast) {
+  const LatencySummary* a = summaryOf(slow);
+  const LatencySummary* b = summaryOf(fast);
+  return a != nullptr && b != nullptr && b->median_ns > 0.0 ? a->median_ns / b->median_ns : 0.0;
+}
+
 /// Prints "slow / fast" median ratio if both ran.
 inline void printRatio(const std::string& label, const std::string& slow, const std::string& fast) {
-  const auto& all = summaries();
-  const auto a = all.find(slow);
-  const auto b = all.find(fast);
-  if (a == all.end() || b == all.end() || b->second.median_ns <= 0.0) return;
-  std::printf("%s: %.2fx (median %s / median %s)\n", label.c_str(),
-              a->second.median_ns / b->second.median_ns, slow.c_str(), fast.c_str());
+  const double ratio = medianRatio(slow, fast);
+  if (ratio <= 0.0) return;
+  std::printf("%s: %.2fx (median %s / median %s)\n", label.c_str(), ratio, slow.c_str(), fast.c_str());
 }
 
-/// Prints a median beside its target (issue 13's figures), so a reader sees met / not met.
-inline void printMedianTarget(const std::string& name, double target_us) {
-  const auto it = summaries().find(name);
-  if (it == summaries().end()) return;
-  const double median_us = it->second.median_ns / 1e3;
-  std::printf("target: %s median %.3f us <= %.3f us: %s\n", name.c_str(), median_us, target_us,
-              median_us <= target_us ? "met" : "NOT met");
-}
-
-inline void printTailTarget(const std::string& name, double target_us) {
-  const auto it = summaries().find(name);
-  if (it == summaries().end()) return;
-  const double p99_us = it->second.p99_ns / 1e3;
-  std::printf("target: %s p99 %.3f us <= %.3f us: %s\n", name.c_str(), p99_us, target_us,
-              p99_us <= target_us ? "met" : "NOT met");
+/// Prints one latency figure of a benchmark (its median or p99) beside its target (issue 13's),
+/// so a reader sees met / not met.
+inline void printLatencyTarget(const std::string& name, const char* figure,
+                               double LatencySummary::*field, double target_us) {
+  const LatencySummary* s = summaryOf(name);
+  if (s == nullptr) return;
+  const double us = s->*field / 1e3;
+  std::printf("target: %s %s %.3f us <= %.3f us: %s\n", name.c_str(), figure, us, target_us,
+              us <= target_us ? "met" : "NOT met");
 }
 
 /// The same for a slow / fast median ratio that must reach `target`.
 inline void printRatioTarget(const std::string& slow, const std::string& fast, double target) {
-  const auto& all = summaries();
-  const auto a = all.find(slow);
-  const auto b = all.find(fast);
-  if (a == all.end() || b == all.end() || b->second.median_ns <= 0.0) return;
-  const double ratio = a->second.median_ns / b->second.median_ns;
+  const double ratio = medianRatio(slow, fast);
+  if (ratio <= 0.0) return;
   std::printf("target: %s / %s %.2fx >= %.1fx: %s\n", slow.c_str(), fast.c_str(), ratio, target,
               ratio >= target ? "met" : "NOT met");
 }
