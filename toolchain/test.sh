@@ -23,7 +23,11 @@ rm -f build-*.log
 echo "=== hil: the default build's hil tests in the qemu guest"
 bash toolchain/hil/run_hil_tests.sh
 
+# Each program is bounded (a benchmark that waits on a socket must not hold the run): one that
+# does not finish in 5 min is reported, and the run goes on.
 echo "=== benchmarks (figures only)"
 for b in build/default/tests/bench/bench_*; do
-  [ -x "$b" ] && "$b" --benchmark_min_time=0.5 2>/dev/null
+  [ -x "$b" ] || continue
+  timeout --kill-after=10 300 "$b" --benchmark_min_time=0.5 2>/dev/null ||
+    echo "test.sh: ${b##*/} ended with status $? (124: it ran past 5 min)"
 done

@@ -237,6 +237,10 @@ void ArmServer::applyCommands() {
   if (finished) mode_ = aw::ArmMode::kIdle;
 }
 
+bool ArmServer::waitForCommand(hal::Nanoseconds timeout) const {
+  return teleloco::net::waitReadable(udp_.get(), timeout);
+}
+
 void ArmServer::sendState(hal::Nanoseconds now) {
   const std::uint64_t id = next_id_++;  // the arm's tick runs whether or not anyone listens
   if (!client_.valid() || !streaming_) return;

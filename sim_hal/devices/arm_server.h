@@ -60,6 +60,10 @@ class ArmServer {
   /// Step 4: samples the plant and sends the state with the next id (if a controller is
   /// connected). now: the world's time [ns].
   void sendState(hal::Nanoseconds now);
+  /// Blocks until a datagram waits on the command socket, at most timeout: for a caller that
+  /// runs a cycle when a command arrives (the benchmarks) rather than on the world's clock —
+  /// every cycle without a fresh command counts toward the reflex.
+  bool waitForCommand(hal::Nanoseconds timeout) const;
 
   teleloco::armwire::ArmMode mode() const { return mode_; }
   std::uint32_t errors() const { return errors_; }

@@ -54,10 +54,17 @@ struct Link {
     s.lost_state_limit = 1000;
     return s;
   }
-  /// Spins (bounded) until the arm has applied a fresh command.
-  void awaitCommand() {
+  /// Runs the arm's cycle when a datagram waits, spinning on a non-blocking poll until it has
+  /// applied a fresh command (at most 1 s): the arm side's wake-up stays out of the figure, and
+  /// no empty cycle counts toward the reflex — a client thread woken late once would otherwise
+  /// end the stream for good. Ends the benchmark with an error if no command came.
+  void awaitCommand(benchmark::State& state) {
     const std::uint64_t before = server.counters().fresh_commands;
-    for (int i = 0; i < 1'000'000 && server.counters().fresh_commands == before; ++i) server.applyCommands();
+    const hal::Nanoseconds deadline = clock.now() + hal::kSecond;
+    while (server.counters().fresh_commands == before && clock.now() < deadline) {
+      if (server.waitForCommand(0)) server.applyCommands();
+    }
+    if (server.counters().fresh_commands == before) state.SkipWithError("the arm applied no command within 1 s");
   }
   void answer() {
     hal::ArmState state;
@@ -86,7 +93,7 @@ void roundTripOneThread(benchmark::State& state) {
     link.server.sendState(link.clock.now());
     (void)link.arm.waitForState(hal::kMillisecond);
     link.answer();
-    link.awaitCommand();
+    link.awaitCommand(state);
   });
 }
 
@@ -100,7 +107,7 @@ void roundTripTwoThreads(benchmark::State& state) {
   });
   timeEachCall(state, "round trip, client thread woken", [&] {
     link.server.sendState(link.clock.now());
-    link.awaitCommand();
+    link.awaitCommand(state);
   });
   stop = true;
   client.join();

@@ -30,7 +30,7 @@ inline std::map<std::string, LatencySummary>& summaries() {
 
 /// Sorts per-call times [ns], sets the benchmark's counters and keeps the summary under label.
 inline void summarize(benchmark::State& state, const std::string& label, std::vector<double>& ns) {
-  if (ns.empty()) return;
+  if (ns.empty() || state.error_occurred()) return;  // a benchmark that gave up reports no figures
   std::sort(ns.begin(), ns.end());
   LatencySummary s;
   s.samples = ns.size();
@@ -54,6 +54,7 @@ void timeEachCall(benchmark::State& state, const std::string& label, Prepare&& p
     const auto t0 = std::chrono::steady_clock::now();
     call();
     const auto t1 = std::chrono::steady_clock::now();
+    if (state.error_occurred()) break;  // the call gave up (bounded): no more iterations
     if (ns.size() < ns.capacity()) {
       ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
     }
