@@ -8,7 +8,8 @@ set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 
 # Headers of header-only and multiarch packages live in /usr/include; libraries in
 # /usr/lib/aarch64-linux-gnu; the packages that are not Multi-Arch: same (yaml-cpp, ODE) in the
-# sysroot toolchain/arm64-sysroot.sh unpacks. Never pick up host programs' libraries.
+# sysroot toolchain/arm64-sysroot.sh unpacks (ODE compiled there from Debian's source, without
+# fused multiply-adds, and linked statically). Never pick up host programs' libraries.
 set(TELELOCO_ARM64_SYSROOT "$ENV{TELELOCO_ARM64_SYSROOT}")
 if(NOT TELELOCO_ARM64_SYSROOT)
   set(TELELOCO_ARM64_SYSROOT /opt/teleloco-arm64)

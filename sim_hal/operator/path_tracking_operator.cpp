@@ -107,7 +107,10 @@ class PathTrackingOperator final : public Operator {
       return;
     }
     // "As accurately and as fast as possible": the pace drops as the seen error grows.
-    const double error = std::hypot(d.head<2>().norm() - c.radius, d.z());
+    // Not std::hypot: glibc's differs between x86-64 and arm64 in the last bit (same_numbers.sh);
+    // a millimetre-sized error cannot overflow the plain formula.
+    const double radial = d.head<2>().norm() - c.radius;
+    const double error = std::sqrt(radial * radial + d.z() * d.z());
     const double ratio = error / s.draw_error_ref;
     const double pace = s.draw_speed / (1.0 + ratio * ratio);
     goal_angle_ += pace * s.replan_period;

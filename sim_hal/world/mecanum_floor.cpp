@@ -25,8 +25,10 @@ MecanumFloor::MecanumFloor(const MecanumGeometry& geometry) {
     rows.row(i) << ax, ay, -ax * wh.y + ay * wh.x;
     rolling(i) = geometry.wheel_radius * ax;
   }
-  const Eigen::Matrix3d normal = rows.transpose() * rows;
-  from_wheels_ = normal.ldlt().solve(rows.transpose()) * rolling.asDiagonal();
+  // One wheel's column at a time: a solve for a matrix right-hand side goes through Eigen's
+  // blocked triangular kernel, which fuses multiply-adds on arm64 (compiler_flags.cmake).
+  const Eigen::LDLT<Eigen::Matrix3d> normal(rows.transpose() * rows);
+  for (int i = 0; i < 4; ++i) from_wheels_.col(i) = normal.solve(rows.row(i).transpose()) * rolling(i);
 }
 
 }  // namespace teleloco::sim

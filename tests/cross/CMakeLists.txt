@@ -1,5 +1,5 @@
-# The aarch64 build against the host's: the controller's numbers on fixed inputs to 1e-9, and the
-# simulation's metrics for the same seed (same_numbers.sh says why those only to 2 %). Needs the
+# The aarch64 build against the host's: the controller's numbers on fixed inputs and the
+# simulation's metrics for the same seed, to 1e-9 (same_numbers.sh says what makes it so). Needs the
 # default preset's teleloco, built before this one (toolchain/test.sh builds it first).
 if(CMAKE_CROSSCOMPILING)
   add_test(NAME CrossBuild.TheControllerComputesTheHostsNumbers

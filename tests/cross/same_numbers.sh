@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
-# The aarch64 build against the host's (issue #11 §3), in two parts:
-#  1. The controller's numerics on fixed inputs, to 1e-9 (relative to max(1, |value|)):
-#     `teleloco model --batch` on 200 seeded random states (pose, J, J̇q̇, g, c, H, m, ∇m, m_d) and
-#     `teleloco hqp` on 200 seeded random hierarchies (two or three levels, bounds, damping).
-#  2. The lockstep simulation with the same seed: its metrics printed side by side, each within
-#     2 % of the host's. Not 1e-9: the two machines round differently below the 16th digit
-#     (Eigen's NEON products and Debian's arm64 ODE and libm fuse multiply-adds, x86-64's do not),
-#     and the closed loop amplifies a 1e-12 difference of the first tick into a tick's difference
-#     of when a phase ends. The computer's timing and the wall time are left out: they measure the
-#     machine, not the run.
+# The aarch64 build against the host's (issue #11 §3), to 1e-9 (relative to max(1, |value|)):
+#  1. the controller's numerics on fixed inputs: `teleloco model --batch` on 200 seeded random
+#     states (pose, J, J̇q̇, g, c, H, m, ∇m, m_d) and `teleloco hqp` on 200 seeded random
+#     hierarchies (two or three levels, bounds, damping);
+#  2. the lockstep simulation with the same seed: its metrics, printed side by side, and its log
+#     compared byte for byte (reported, the metrics decide). The computer's timing and the wall
+#     time are left out: they measure the machine, not the run.
+# Both machines round alike only because nothing fuses a multiply-add: our code is compiled with
+# -ffp-contract=off, Eigen without its NEON FMA and its GEMM kernel (toolchain/cmake/
+# compiler_flags.cmake), ODE from source without contraction (toolchain/arm64-sysroot.sh), and no
+# libm function that differs between the two glibcs (std::hypot did). A closed loop amplifies a
+# difference of the last bit into a tick's difference of when a phase ends.
 # Usage: same_numbers.sh HOST_TELELOCO AARCH64_TELELOCO EMULATOR...
 set -euo pipefail
 host=$1 arm=$2
@@ -52,7 +54,12 @@ for run in "path-tracking arm --path-turns 0.25 --approach-scale 0.05" "target-s
   arguments=(sim --experiment "$experiment" --interface "$interface" --seed 3 --time-limit 12 --no-plots $extra)
   "$host" "${arguments[@]}" --out "$work/host-$experiment" > "$work/host.log" || { cat "$work/host.log"; exit 1; }
   "${emulator[@]}" "$arm" "${arguments[@]}" --out "$work/arm-$experiment" > "$work/arm.log" || { cat "$work/arm.log"; exit 1; }
-  python3 "$compare" "$experiment" 0.02 "$work/host-$experiment/metrics.json" "$work/arm-$experiment/metrics.json" \
+  python3 "$compare" "$experiment" 1e-9 "$work/host-$experiment/metrics.json" "$work/arm-$experiment/metrics.json" \
     --print || status=1
+  if cmp -s "$work/host-$experiment/log.csv" "$work/arm-$experiment/log.csv"; then
+    echo "same_numbers.sh: $experiment: the two logs are byte-identical"
+  else
+    echo "same_numbers.sh: $experiment: the logs differ: $(cmp "$work/host-$experiment/log.csv" "$work/arm-$experiment/log.csv" | cut -d: -f2-)"
+  fi
 done
 exit $status

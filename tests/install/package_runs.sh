@@ -25,7 +25,13 @@ for f in usr/bin/teleloco usr/share/teleloco/models/panda/panda.urdf usr/share/t
          usr/lib/systemd/system/teleloco-station.service usr/share/doc/teleloco/deployment.md; do
   [ -e "$root/$f" ] || { echo "package_runs.sh: $f is not in the package"; exit 1; }
 done
-dpkg-deb --field "$deb" Depends | grep -q libode || { echo "package_runs.sh: Depends does not name libode"; exit 1; }
+# A program that loads libode needs the package in Depends; one that carries ODE inside (the
+# arm64 build, statically linked) must not pull Debian's in.
+if readelf -d "$root/usr/bin/teleloco" | grep -q 'NEEDED.*libode'; then
+  dpkg-deb --field "$deb" Depends | grep -q libode8 || { echo "package_runs.sh: Depends does not name libode8"; exit 1; }
+elif dpkg-deb --field "$deb" Depends | grep -q libode; then
+  echo "package_runs.sh: the program carries ODE inside, yet Depends names libode"; exit 1
+fi
 
 # The units as systemd reads them: verify exits 0 even on an unknown key or a bad value (it only
 # warns), so any word it says is a failure. ExecStart points into the unpacked package.

@@ -17,8 +17,16 @@ target_compile_options(teleloco_flags INTERFACE
 # No fused multiply-add unless the source says so: g++ contracts a*b+c into one FMA by default in
 # C++ where the target has it (aarch64 does, x86-64's baseline does not), and the robot's arm64
 # computer would round our scalar code differently from the host's tests. Eigen's NEON products
-# fuse by their own intrinsics regardless (tests/cross/same_numbers.sh measures what is left).
+# fuse by their own intrinsics regardless, unless told otherwise (below).
 target_compile_options(teleloco_flags INTERFACE -ffp-contract=off)
+option(TELELOCO_ARM64_FUSED_MULTIPLY_ADD
+       "arm64: let Eigen's NEON packets fuse multiply-adds (faster; rounds unlike the x86-64 build)" OFF)
+if(CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64" AND NOT TELELOCO_ARM64_FUSED_MULTIPLY_ADD)
+  # Eigen's NEON packet multiply-add is vfmaq wherever the target has FMA (every arm64); without
+  # the feature macro it is a multiply and an add, rounded as on x86-64 (tests/cross/
+  # same_numbers.sh: the same numbers to the bit).
+  target_compile_options(teleloco_flags INTERFACE -U__ARM_FEATURE_FMA)
+endif()
 if(TELELOCO_WERROR)
   target_compile_options(teleloco_flags INTERFACE -Werror)
 endif()
@@ -46,3 +54,10 @@ endif()
 # Eigen checks at run time that nothing allocates while a test forbids it (tests/support/
 # alloc_guard.h). Defined for every translation unit so all agree on Eigen's inline functions.
 target_compile_definitions(teleloco_flags INTERFACE EIGEN_RUNTIME_NO_MALLOC)
+# Every matrix product is evaluated coefficient by coefficient, never by Eigen's blocked GEMM
+# kernel: no matrix of the controller has a dimension above 29 (the HQP's stacked rows), so a
+# product's rows + columns + depth stays below 128, where Eigen's default switches at 20 —
+# already at the model's 7 × 7 · 7 × 7. The GEMM kernel packs its operands (overhead at these
+# sizes) and on NEON fuses multiply-adds by its own intrinsics, so the same product would round
+# differently on the robot's arm64 computer and in the host's tests.
+target_compile_definitions(teleloco_flags INTERFACE EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=128)

@@ -31,11 +31,12 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)  # teleloco_<version>_<arch>.deb
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "file:///usr/share/doc/teleloco/README.md")
 # The shared libraries' packages, as dpkg-shlibdeps finds them from the binary (amd64); a cross
-# build names the arm64 ones itself (dpkg-shlibdeps needs the target's package database).
+# build names the arm64 ones itself (dpkg-shlibdeps needs the target's package database). Not
+# libode8 there: the arm64 program carries its own ODE (toolchain/arm64-sysroot.sh says why).
 if(CMAKE_CROSSCOMPILING)
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
   set(CPACK_DEBIAN_PACKAGE_DEPENDS
-      "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1, liburdfdom-model3.0, libconsole-bridge1.0, libtinyxml2.6.2v5, libode8, libevdev2, libyaml-cpp0.7")
+      "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1, liburdfdom-model3.0, libconsole-bridge1.0, libtinyxml2.6.2v5, libevdev2, libyaml-cpp0.7")
 else()
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 endif()
