@@ -22,7 +22,7 @@ teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp t
 
 # `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons). On the
 # host only (host-only): 20 minutes of simulation under qemu; the aarch64 build's own check is
-# tests/cross (the controller's numbers to 1e-9, the same seed's metrics to 2 %).
+# tests/cross (the controller's numbers and the same seed's metrics, to 1e-9).
 teleloco_add_test(test_sim_run SOURCES test_sim_run.cpp
   LIBS teleloco_sim_run nlohmann_json::nlohmann_json
   PROPERTIES LABELS host-only)
