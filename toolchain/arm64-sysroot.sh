@@ -13,7 +13,7 @@
 # ODE, not whichever libode8 the target machine has.
 set -euo pipefail
 root=${TELELOCO_ARM64_SYSROOT:-/opt/teleloco-arm64}
-packages=(libyaml-cpp-dev libyaml-cpp0.7 libode-dev libode8)
+packages=(libyaml-cpp-dev libyaml-cpp0.7 libode-dev)  # ODE's headers and ode.pc; its library is built below
 ode_version=$(dpkg-query -W -f='${Version}' libode-dev)  # the host's: same source, same numbers
 ode_flags="-O2 -g -ffp-contract=off"
 recipe="${packages[*]} | ode ${ode_version} static PIC ${ode_flags}"
