@@ -18,6 +18,12 @@ inline constexpr int kMaxLevels = 4;   ///< priority levels a caller may use
 /// Level slots of a problem: one more than kMaxLevels, for the general-row layer's own level.
 inline constexpr int kLevelSlots = kMaxLevels + 1;
 inline constexpr int kMaxRows = 16;    ///< least-squares rows per level (all its tasks together)
+/// The range of a problem's numbers: every bound and damping at most this in magnitude, and
+/// the norm of each level's A and of its b too. The solver forms products of three such
+/// numbers (Aᵀ A x, μ² x) and squared column norms; under 1e100 those stay far inside double's
+/// range (1.8e308), while a damping of 1e200 would square to ∞ and turn the answer into NaN.
+/// Problems beyond it are refused, not solved.
+inline constexpr double kMaxMagnitude = 1e100;
 
 template <int N>
 using BasicVector = Eigen::Matrix<double, N, 1>;

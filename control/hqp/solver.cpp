@@ -19,18 +19,24 @@ using Stack = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows 
 template <int N>
 using StackVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows + N, 1>;
 
-// Every entry finite, in one vectorised pass (Eigen's allFinite tests entry by entry): x·0 is
-// 0 for a finite x and NaN for ±∞ or NaN, so the sum is 0 exactly when all are finite.
+// In one vectorised pass each (Eigen's allFinite tests entry by entry): the squared norm is
+// finite and at most kMaxMagnitude² exactly when every entry is finite and the norm is in range
+// (a NaN or ∞ makes it NaN or ∞, which fails the comparison).
 template <typename Derived>
-bool allFinite(const Eigen::DenseBase<Derived>& m) {
-  return (m.derived().array() * 0.0).sum() == 0.0;
+bool normInRange(const Eigen::MatrixBase<Derived>& m) {
+  return m.squaredNorm() <= kMaxMagnitude * kMaxMagnitude;
+}
+
+template <typename Derived>
+bool entriesInRange(const Eigen::MatrixBase<Derived>& v) {
+  return (v.array().abs() <= kMaxMagnitude).all();
 }
 
 template <int N>
-bool finite(const BasicProblem<N>& p) {
+bool inRange(const BasicProblem<N>& p) {
   for (int k = 0; k < p.level_count; ++k) {
     const BasicLevel<N>& l = p.levels[static_cast<std::size_t>(k)];
-    if (!allFinite(l.A) || !allFinite(l.b) || !std::isfinite(l.damping) || l.damping < 0.0) {
+    if (!normInRange(l.A) || !normInRange(l.b) || !(l.damping >= 0.0 && l.damping <= kMaxMagnitude)) {
       return false;
     }
   }
@@ -65,11 +71,11 @@ template <int N>
 const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
   result_.iterations = 0;
   result_.objectives.fill(0.0);
-  if (!p.lower.allFinite() || !p.upper.allFinite() || (p.lower.array() > p.upper.array()).any()) {
+  if (!entriesInRange(p.lower) || !entriesInRange(p.upper) || (p.lower.array() > p.upper.array()).any()) {
     result_.status = Status::kInvalidBounds;
     return result_;
   }
-  if (p.level_count < 0 || p.level_count > kLevelSlots || !finite(p)) {
+  if (p.level_count < 0 || p.level_count > kLevelSlots || !inRange(p)) {
     result_.status = Status::kInvalidProblem;
     result_.x = clip(result_.x, p);
     return result_;

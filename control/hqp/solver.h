@@ -22,9 +22,10 @@ namespace teleloco::hqp {
 enum class Status : unsigned char {
   kOk,              ///< every level solved to optimality
   kIterationLimit,  ///< the cap was hit: x is feasible and the best point found
-  kInvalidBounds,   ///< lower > upper or a non-finite bound: x is the previous answer, unchanged
-                    ///< (there is no box to clip it to)
-  kInvalidProblem,  ///< a non-finite coefficient or too many levels/rows: x is the previous
+  kInvalidBounds,   ///< lower > upper, or a bound non-finite or beyond kMaxMagnitude: x is the
+                    ///< previous answer, unchanged (there is no box to clip it to)
+  kInvalidProblem,  ///< a level's A or b non-finite or its norm beyond kMaxMagnitude, a damping
+                    ///< negative or beyond it, or too many levels/rows: x is the previous
                     ///< answer, clipped
   kInfeasibleConstraints,  ///< the general rows cannot all hold within the bounds: x minimises
                            ///< their violation, and the levels are solved from there

@@ -91,6 +91,7 @@ int runHqp(const HqpArguments& args) {
 // The capacities come from the solver, so that the help cannot drift from them.
 std::string helpFooter() {
   static_assert(kUnboundedRow == 1e20, "the help gives the default of lo and hi");
+  static_assert(hqp::kMaxMagnitude == 1e100, "the help gives the largest number the solver takes");
   std::string text =
       "Reads one problem per line of standard input, a JSON object:\n"
       "  {\"lower\":[...], \"upper\":[...], \"C\":[[...],...], \"lo\":[...], \"hi\":[...],\n"
@@ -108,7 +109,9 @@ std::string helpFooter() {
           std::to_string(hqp::kMaxGeneralRows) + " rows of C.\n";
   text +=
       "Optional: C with lo and hi (each defaults to -1e20 or +1e20 for every row), w (default 1,\n"
-      "> 0), damping (default 0, >= 0). Unknown fields are errors.\n"
+      "> 0), damping (default 0, >= 0). Unknown fields are errors. Every number is at most 1e100\n"
+      "in magnitude, and so is the norm of C, of each level's rows and of its b (each task's\n"
+      "scaled by sqrt(w)).\n"
       "Prints one line per non-blank input line:\n"
       "  {\"status\":\"ok\", \"x\":[...n], \"objectives\":[f_1, ...], \"iterations\":N}\n"
       "where f_k = sum_i w_i |A_i x - b_i|^2 over the tasks of level k (without damping) and\n"

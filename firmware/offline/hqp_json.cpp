@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -92,7 +93,25 @@ double readNumber(const json& value, const std::string& path) {
   if (!value.is_number()) fail(path, "expected a number, got " + describe(value));
   const double number = value.get<double>();
   if (!std::isfinite(number)) fail(path, "is not finite");
+  if (std::abs(number) > hqp::kMaxMagnitude) {
+    fail(path, formatNumber(number) + " is beyond " + formatNumber(hqp::kMaxMagnitude) +
+                   " in magnitude, the largest number the solver takes");
+  }
   return number;
+}
+
+// The solver's test of a level's A and b, on the squared norm as there (solver.cpp).
+template <typename Derived>
+bool withinSolverRange(const Eigen::MatrixBase<Derived>& m) {
+  return m.squaredNorm() <= hqp::kMaxMagnitude * hqp::kMaxMagnitude;
+}
+
+template <typename Derived>
+std::string normBeyondRange(const Eigen::MatrixBase<Derived>& m) {
+  std::array<char, 32> norm;  // three digits: the message says how far out, not the value
+  std::snprintf(norm.data(), norm.size(), "%.3g", m.stableNorm());
+  return " have norm " + std::string(norm.data()) + " together, beyond " +
+         formatNumber(hqp::kMaxMagnitude);
 }
 
 std::vector<double> readNumbers(const json& value, const std::string& path) {
@@ -184,6 +203,7 @@ void readGeneralRows(const json& root, HqpInput& input) {
                   " are supported");
   }
   readRows(*C, "C", static_cast<std::size_t>(input.variables), cp.C);
+  if (!withinSolverRange(cp.C)) fail("C", "its rows" + normBeyondRange(cp.C));
   cp.lo = readRowBounds(root, "lo", cp.C.rows(), -kUnboundedRow);
   cp.hi = readRowBounds(root, "hi", cp.C.rows(), kUnboundedRow);
   for (Eigen::Index i = 0; i < cp.C.rows(); ++i) {
@@ -241,6 +261,14 @@ void readLevel(const json& level, const std::string& path, int index, std::size_
     const double mu = readNumber(*damping, member(path, "damping"));
     if (mu < 0.0) fail(member(path, "damping"), "must be >= 0, got " + formatNumber(mu));
     p.levels[static_cast<std::size_t>(index)].damping = mu;
+  }
+  // The solver's range is on norms (hqp::kMaxMagnitude): each task's rows count scaled by sqrt(w).
+  const hqp::Level& read = p.levels[static_cast<std::size_t>(index)];
+  if (!withinSolverRange(read.A)) {
+    fail(tasks_path, "the rows of A (each task's scaled by sqrt(w))" + normBeyondRange(read.A));
+  }
+  if (!withinSolverRange(read.b)) {
+    fail(tasks_path, "the numbers of b (each task's scaled by sqrt(w))" + normBeyondRange(read.b));
   }
 }
 

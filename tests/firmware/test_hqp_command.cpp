@@ -247,7 +247,8 @@ TEST(HqpCommand, WarmStartsGiveTheColdOptima) {
 TEST(HqpCommand, HelpDocumentsTheFormatAndDefaults) {
   const ProgramResult r = runTeleloco({"hqp", "--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* text : {"--warm", "\"levels\"", "-1e20", "+1e20", "objectives", "Exit codes"}) {
+  for (const char* text :
+       {"--warm", "\"levels\"", "-1e20", "+1e20", "1e100", "objectives", "Exit codes"}) {
     EXPECT_NE(r.out.find(text), std::string::npos) << text;
   }
 }
@@ -293,6 +294,23 @@ TEST(HqpCommandErrors, EachMalformedLineNamesTheField) {
        "levels[1].tasks[0].w: must be > 0, got -2.5"},
       {edited([](json& p) { p["levels"][0]["damping"] = -1; }),
        "levels[0].damping: must be >= 0, got -1"},
+      {edited([](json& p) { p["levels"][0]["damping"] = 1e306; }),
+       "levels[0].damping: 1e+306 is beyond 1e+100 in magnitude, the largest number the solver takes"},
+      {edited([](json& p) { p["upper"][1] = 2e100; }),
+       "upper[1]: 2e+100 is beyond 1e+100 in magnitude"},
+      {edited([](json& p) {
+         p["levels"][1]["tasks"][0]["b"][0] = 1e60;
+         p["levels"][1]["tasks"][0]["w"] = 1e90;
+       }),
+       "levels[1].tasks: the numbers of b (each task's scaled by sqrt(w)) have norm 1e+105 together, "
+       "beyond 1e+100"},
+      {edited([](json& p) { p["levels"][0]["tasks"][0]["A"] = {{8e99, 8e99}}; }),
+       "levels[0].tasks: the rows of A (each task's scaled by sqrt(w)) have norm 1.13e+100 together"
+       ", beyond 1e+100"},
+      {edited([](json& p) {
+         p["C"] = {{8e99, 0}, {0, 8e99}};
+       }),
+       "C: its rows have norm 1.13e+100 together, beyond 1e+100"},
       {edited([](json& p) { p["levels"][0]["dampnig"] = 1; }),
        "levels[0]: unknown field \"dampnig\""},
       {edited([](json& p) { p["levels"][0]["tasks"] = json::array(); }),

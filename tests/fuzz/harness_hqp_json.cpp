@@ -4,8 +4,9 @@
 // non-empty message, never an exception); an accepted problem is within the solver's capacities
 // (1 to kVars variables, at most kMaxLevels levels of at most kMaxRows rows, kMaxGeneralRows
 // general rows) with ordered finite bounds on x and C x; the solver's x is finite and within the
-// bounds whatever its status, the bounds are never reported invalid, and solving allocates
-// nothing (as in the control loop).
+// bounds whatever its status, neither the bounds nor the problem are reported invalid (the
+// reader refuses what the solver would, e.g. numbers beyond kMaxMagnitude), and solving
+// allocates nothing (as in the control loop).
 #include "tests/fuzz/fuzz_support.h"
 
 #include <cmath>
@@ -55,6 +56,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const hqp::Result& r = *result;
   FUZZ_CHECK(r.status != hqp::Status::kInvalidBounds, "the reader's bounds are never invalid to the solver");
+  FUZZ_CHECK(r.status != hqp::Status::kInvalidProblem, "nor is a problem the reader accepts");
   const hqp::Problem& p = input->problem.problem;
   for (int i = 0; i < hqp::kVars; ++i) {
     FUZZ_CHECK(std::isfinite(r.x(i)), "the solver's x is finite");

@@ -19,7 +19,7 @@ if [ "$status" -ne 0 ]; then
   for crash in "$findings"/crashes/*; do
     [ -f "$crash" ] || continue
     echo "run_fuzzer.sh: crashing input $crash ($(stat -c %s "$crash") bytes):"
-    od -A x -t x1z -v "$crash" | head -n 20
+    od -A x -t x1z -v "$crash" | head -n 260  # 4 KiB: libFuzzer's default longest input
   done
   exit 1
 fi

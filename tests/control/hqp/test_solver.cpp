@@ -1,6 +1,7 @@
 // The strict-priority solver against the enumeration reference, and its properties.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "control/hqp/solver.h"
@@ -317,6 +318,46 @@ TEST(HqpSolver, RejectsInconsistentBoundsAndNonFiniteData) {
   const Result& r = solver.solve(p);
   EXPECT_EQ(r.status, Status::kInvalidProblem);
   EXPECT_TRUE(((r.x - p.lower).array() >= 0).all() && ((p.upper - r.x).array() >= 0).all());
+}
+
+// Found by fuzzing `teleloco hqp`: a damping of 1e306 squared to ∞ in the least-squares
+// column norms and the answer came back NaN. Numbers beyond kMaxMagnitude are now refused, and
+// at the limit the answer is finite.
+TEST(HqpSolver, RefusesNumbersBeyondItsRangeAndSolvesAtTheLimit) {
+  Solver solver;
+  Problem p;
+  p.clearLevels();
+  ASSERT_TRUE(p.addTask(0, Eigen::Matrix<double, 3, kVars>::Identity(), Eigen::Vector3d(1.0, -1.0, 0.3)));
+  ASSERT_TRUE(p.addTask(1, Eigen::Matrix<double, 1, kVars>::Ones(), Eigen::Matrix<double, 1, 1>(1.0)));
+  const auto within_bounds = [&](const Vector& x) {
+    return x.allFinite() && ((x - p.lower).array() >= 0).all() && ((p.upper - x).array() >= 0).all();
+  };
+  for (const double damping : {kMaxMagnitude, 1e50, 1.0}) {
+    p.levels[0].damping = damping;
+    const Result& r = solver.solve(p);
+    EXPECT_EQ(r.status, Status::kOk) << damping;
+    EXPECT_TRUE(within_bounds(r.x)) << damping << ": " << r.x.transpose();
+  }
+  p.levels[0].damping = kMaxMagnitude;  // μ² ‖x‖² dominates level 0: x stays at 0 there
+  EXPECT_NEAR(solver.solve(p).x.head<3>().norm(), 0.0, 1e-12);
+
+  p.levels[0].damping = 1e306;
+  Result r = solver.solve(p);
+  EXPECT_EQ(r.status, Status::kInvalidProblem);
+  EXPECT_TRUE(within_bounds(r.x));
+  p.levels[0].damping = 0.0;
+  p.levels[1].A(0, 2) = 2 * kMaxMagnitude;
+  EXPECT_EQ(solver.solve(p).status, Status::kInvalidProblem);
+  p.levels[1].A(0, 2) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(solver.solve(p).status, Status::kInvalidProblem);
+  p.levels[1].A(0, 2) = 1.0;
+  p.levels[1].b(0) = -2 * kMaxMagnitude;
+  EXPECT_EQ(solver.solve(p).status, Status::kInvalidProblem);
+  p.levels[1].b(0) = 1.0;
+  p.upper(4) = 2 * kMaxMagnitude;
+  EXPECT_EQ(solver.solve(p).status, Status::kInvalidBounds);
+  p.upper(4) = 1.0;
+  EXPECT_EQ(solver.solve(p).status, Status::kOk);
 }
 
 TEST(HqpSolver, SolvesWithoutAllocating) {
