@@ -25,6 +25,14 @@ inline constexpr int kMaxRows = 16;    ///< least-squares rows per level (all it
 /// Problems beyond it are refused, not solved.
 inline constexpr double kMaxMagnitude = 1e100;
 
+/// The solver's test of a level's A or b (and the `teleloco hqp` reader's): every entry finite
+/// and the norm at most kMaxMagnitude. One vectorised pass (Eigen's allFinite tests entry by
+/// entry): a NaN or ∞ makes the squared norm NaN or ∞, which fails the comparison.
+template <typename Derived>
+bool normInRange(const Eigen::MatrixBase<Derived>& m) {
+  return m.squaredNorm() <= kMaxMagnitude * kMaxMagnitude;
+}
+
 template <int N>
 using BasicVector = Eigen::Matrix<double, N, 1>;
 template <int N>

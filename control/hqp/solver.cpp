@@ -19,14 +19,7 @@ using Stack = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows 
 template <int N>
 using StackVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows + N, 1>;
 
-// In one vectorised pass each (Eigen's allFinite tests entry by entry): the squared norm is
-// finite and at most kMaxMagnitude² exactly when every entry is finite and the norm is in range
-// (a NaN or ∞ makes it NaN or ∞, which fails the comparison).
-template <typename Derived>
-bool normInRange(const Eigen::MatrixBase<Derived>& m) {
-  return m.squaredNorm() <= kMaxMagnitude * kMaxMagnitude;
-}
-
+// Every entry finite and at most kMaxMagnitude in magnitude (a NaN fails the comparison).
 template <typename Derived>
 bool entriesInRange(const Eigen::MatrixBase<Derived>& v) {
   return (v.array().abs() <= kMaxMagnitude).all();

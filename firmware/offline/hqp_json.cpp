@@ -100,16 +100,13 @@ double readNumber(const json& value, const std::string& path) {
   return number;
 }
 
-// The solver's test of a level's A and b, on the squared norm as there (solver.cpp).
-template <typename Derived>
-bool withinSolverRange(const Eigen::MatrixBase<Derived>& m) {
-  return m.squaredNorm() <= hqp::kMaxMagnitude * hqp::kMaxMagnitude;
-}
-
 template <typename Derived>
 std::string normBeyondRange(const Eigen::MatrixBase<Derived>& m) {
-  std::array<char, 32> norm;  // three digits: the message says how far out, not the value
-  std::snprintf(norm.data(), norm.size(), "%.3g", m.stableNorm());
+  // Plain norm() cannot overflow here: readNumber bounds each entry by 1e100 and sqrt(w) by
+  // 1e50, so no square exceeds 1e300. (Eigen 3.4's stableNorm asserts on these row-major
+  // matrices of fixed width.) Three digits: the message says how far out, not the value.
+  std::array<char, 32> norm;
+  std::snprintf(norm.data(), norm.size(), "%.3g", m.norm());
   return " have norm " + std::string(norm.data()) + " together, beyond " +
          formatNumber(hqp::kMaxMagnitude);
 }
@@ -203,7 +200,7 @@ void readGeneralRows(const json& root, HqpInput& input) {
                   " are supported");
   }
   readRows(*C, "C", static_cast<std::size_t>(input.variables), cp.C);
-  if (!withinSolverRange(cp.C)) fail("C", "its rows" + normBeyondRange(cp.C));
+  if (!hqp::normInRange(cp.C)) fail("C", "its rows" + normBeyondRange(cp.C));
   cp.lo = readRowBounds(root, "lo", cp.C.rows(), -kUnboundedRow);
   cp.hi = readRowBounds(root, "hi", cp.C.rows(), kUnboundedRow);
   for (Eigen::Index i = 0; i < cp.C.rows(); ++i) {
@@ -264,10 +261,10 @@ void readLevel(const json& level, const std::string& path, int index, std::size_
   }
   // The solver's range is on norms (hqp::kMaxMagnitude): each task's rows count scaled by sqrt(w).
   const hqp::Level& read = p.levels[static_cast<std::size_t>(index)];
-  if (!withinSolverRange(read.A)) {
+  if (!hqp::normInRange(read.A)) {
     fail(tasks_path, "the rows of A (each task's scaled by sqrt(w))" + normBeyondRange(read.A));
   }
-  if (!withinSolverRange(read.b)) {
+  if (!hqp::normInRange(read.b)) {
     fail(tasks_path, "the numbers of b (each task's scaled by sqrt(w))" + normBeyondRange(read.b));
   }
 }

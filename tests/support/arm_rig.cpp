@@ -87,13 +87,9 @@ void ArmRig::serve() {
     view_.mode = static_cast<std::uint8_t>(mode);
     if (mode == armwire::ArmMode::kReflex && view_.reflex_time.load() == 0) view_.reflex_time = clock.now();
     if (mode == armwire::ArmMode::kTorque) {
-      const std::uint64_t cycles = ++view_.torque_cycles;
-      if (cycles >= 100) {
-        const double rate = double(server_->successRate());
-        view_.success_rate_sum = view_.success_rate_sum.load() + rate;
-        if (rate < view_.success_rate_min.load()) view_.success_rate_min = rate;
-        ++view_.success_rate_samples;
-      }
+      const std::uint64_t cycles = view_.torque_cycles.load() + 1;
+      if (cycles >= 100) view_.success_rate = double(server_->successRate());
+      view_.torque_cycles = cycles;
     }
   }
 }

@@ -36,9 +36,10 @@ struct ArmServerView {
   std::atomic<std::uint8_t> mode{0};
   std::atomic<hal::Nanoseconds> reflex_time{0};  ///< CLOCK_MONOTONIC of the first reflex, 0: none
   std::atomic<std::uint64_t> torque_cycles{0};
-  std::atomic<double> success_rate_sum{0.0};     ///< sum of the rate read in each full-window torque cycle
-  std::atomic<std::uint64_t> success_rate_samples{0};
-  std::atomic<double> success_rate_min{1.0};     ///< the lowest of those readings
+  /// The arm's command success rate at its latest torque cycle with a full window (of 100),
+  /// written before torque_cycles counts that cycle. Sampled by the client's thread while it
+  /// runs: the arm's cycles after the client's last tick go unanswered by design.
+  std::atomic<double> success_rate{1.0};
   /// Cycles that came more than 15 ms after the one before: the host stalled the arm itself (a
   /// real arm is hard real-time); the client then rightly sees its link lost.
   std::atomic<std::uint64_t> stalls{0};

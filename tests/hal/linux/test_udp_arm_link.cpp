@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "hal/linux/udp_arm.h"
@@ -19,11 +20,13 @@ using hal::Status;
 /// What one real-time run of the link measured.
 struct LinkRun {
   ClientRun client;
+  // Both rates are sampled at the client's ticks, once their 100-cycle windows are full: after
+  // the client's last tick the arm goes on for a cycle or two that nobody answers, by design.
   double state_rate_mean = 0.0;  ///< the client's success rate, mean over full windows
   double arm_rate_mean = 0.0;    ///< the arm's, likewise
-  double state_rate = 0.0;       ///< the client's at the end
-  float arm_rate = 0.0f;         ///< the arm's at the end
-  double arm_rate_min = 1.0;
+  double state_rate = 0.0;       ///< the client's at its last tick
+  double arm_rate = 0.0;         ///< the arm's at the client's last tick
+  double arm_rate_min = 1.0;     ///< the arm's lowest over the client's ticks
   sim::ArmServerCounters server;
   std::uint64_t states_lost = 0;
   std::uint64_t stale_dropped = 0;
@@ -37,9 +40,10 @@ struct LinkRun {
 LinkRun runLinkOnce(const ArmRigOptions& options, int ticks) {
   ActiveArm a(options);
   LinkRun r;
-  double state_sum = 0.0;
-  int state_samples = 0;
+  double state_sum = 0.0, arm_sum = 0.0;
+  int state_samples = 0, arm_samples = 0;
   bool reported = false;
+  const auto& view = a.rig.view();
   r.client = a.client.run(ticks, [&](const hal::ArmState& state) {
     if (state.faults != 0 && !reported) {
       reported = true;
@@ -51,15 +55,18 @@ LinkRun runLinkOnce(const ArmRigOptions& options, int ticks) {
       state_sum += a.arm.stateRate();
       ++state_samples;
     }
+    if (view.torque_cycles.load() >= 100) {
+      r.arm_rate = view.success_rate.load();
+      r.arm_rate_min = std::min(r.arm_rate_min, r.arm_rate);
+      arm_sum += r.arm_rate;
+      ++arm_samples;
+    }
     return true;
   });
-  a.rig.stopServer();
-  const auto& view = a.rig.view();
-  r.state_rate_mean = state_samples ? state_sum / state_samples : 0.0;
-  r.arm_rate_mean = view.success_rate_samples ? view.success_rate_sum / double(view.success_rate_samples) : 0.0;
   r.state_rate = a.arm.stateRate();
-  r.arm_rate = a.rig.server().successRate();
-  r.arm_rate_min = view.success_rate_min.load();
+  a.rig.stopServer();
+  r.state_rate_mean = state_samples ? state_sum / state_samples : 0.0;
+  r.arm_rate_mean = arm_samples ? arm_sum / arm_samples : 0.0;
   r.server = a.rig.server().counters();
   r.states_lost = a.arm.counters().states_lost;
   r.stale_dropped = a.arm.counters().dropped[aw::DropReason::kStale];
@@ -94,12 +101,12 @@ TEST(UdpArmLink, TenSecondsWithoutLossKeepEveryCommand) {
   std::printf("10 s without loss: %llu torque cycles, %llu missed commands, arm rate %.4f (lowest %.4f), "
               "states lost %llu\n",
               static_cast<unsigned long long>(r.server.torque_cycles),
-              static_cast<unsigned long long>(r.server.missed_commands), double(r.arm_rate), r.arm_rate_min,
+              static_cast<unsigned long long>(r.server.missed_commands), r.arm_rate, r.arm_rate_min,
               static_cast<unsigned long long>(r.states_lost));
   EXPECT_EQ(r.client.fault_ticks, 0);
   EXPECT_EQ(r.states_lost, 0u);
   EXPECT_EQ(r.state_rate, 1.0);
-  EXPECT_EQ(r.arm_rate, 1.0f);
+  EXPECT_EQ(r.arm_rate, 1.0);
   EXPECT_EQ(r.server.reflexes, 0u);
   EXPECT_GE(r.server.torque_cycles, 9900u);
   // A miss needs the client thread to lose its core for over a millisecond: rare on an idle host.
