@@ -9,6 +9,11 @@ add_library(teleloco_model
   model/update.cpp)
 target_include_directories(teleloco_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(teleloco_model PUBLIC Eigen3::Eigen PRIVATE teleloco_flags)
+# The per-tick numerics never read errno after a math function; with it kept, each std::sqrt is
+# the instruction plus a test and a call kept for errno (13 per model update, ~10 per HQP
+# level). The results are the same to the bit: only whether errno is written changes.
+set(TELELOCO_PER_TICK_MATH_FLAGS -fno-math-errno)
+target_compile_options(teleloco_model PRIVATE ${TELELOCO_PER_TICK_MATH_FLAGS})
 
 add_library(teleloco_urdf model/urdf_loader.cpp)
 target_link_libraries(teleloco_urdf PUBLIC teleloco_model PRIVATE urdfdom::urdfdom_model teleloco_flags)
@@ -16,6 +21,7 @@ target_link_libraries(teleloco_urdf PUBLIC teleloco_model PRIVATE urdfdom::urdfd
 # The hierarchical QP, its tasks and constraints (paper Sec. II-B to II-E).
 add_library(teleloco_hqp hqp/kinematic_box.cpp hqp/tasks.cpp hqp/solver.cpp hqp/general_rows.cpp hqp/stack.cpp)
 target_link_libraries(teleloco_hqp PUBLIC teleloco_model PRIVATE teleloco_flags)
+target_compile_options(teleloco_hqp PRIVATE ${TELELOCO_PER_TICK_MATH_FLAGS})
 
 # Start-up loading of configuration from YAML. Debian's yaml-cpp development package
 # cannot be installed for two architectures at once, so the cross build goes without it.

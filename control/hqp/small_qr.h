@@ -16,11 +16,13 @@
 
 namespace teleloco::hqp {
 
-template <int MaxRows, int MaxCols>
+/// Rows and Cols fix the size at compile time (the loops' bounds are then constants, and the
+/// compiler unrolls the inner ones); Eigen::Dynamic leaves it to each compute().
+template <int MaxRows, int MaxCols, int Rows = Eigen::Dynamic, int Cols = Eigen::Dynamic>
 class SmallQr {
  public:
   using Index = Eigen::Index;
-  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxRows, MaxCols>;
+  using Matrix = Eigen::Matrix<double, Rows, Cols, 0, MaxRows, MaxCols>;
 
   template <typename Derived>
   void compute(const Eigen::MatrixBase<Derived>& a) {
@@ -119,7 +121,7 @@ class SmallQr {
     if (tail_norm > std::numeric_limits<double>::min()) {
       beta = std::sqrt(c0 * c0 + tail_norm);
       if (c0 >= 0.0) beta = -beta;
-      essential /= c0 - beta;
+      essential *= 1.0 / (c0 - beta);  // one division, not one per entry
       tau = (beta - c0) / beta;
     } else {
       essential.setZero();

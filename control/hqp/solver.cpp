@@ -9,6 +9,11 @@
 namespace teleloco::hqp {
 namespace {
 
+// A pose task's rows: the top level of a stack that tracks a pose has this many, over all the
+// variables (Z_ = I), so narrowNullspace factorises a fixed N × 6 there (4 % fewer
+// instructions per tick of the paper's stack than at run-time size).
+constexpr int kPoseRows = 6;
+
 template <int N>
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
 template <int N>
@@ -275,17 +280,25 @@ void BasicSolver<N>::narrowNullspace(const Level& level) {
     }
     return;
   }
-  SmallQr<N, N + kMaxRows> qr;
-  if (z_is_identity_) {
-    qr.compute(level.A.transpose());
-  } else {
-    qr.compute((level.A * Z_).transpose());  // dz × m
-  }
-  const Eigen::Index rank = qr.rank(threshold);
-  if (rank == 0) return;
-  // The directions of Z_ orthogonal to this level's rows (in Z_'s coordinates).
+  // The directions of Z_ orthogonal to this level's rows (in Z_'s coordinates), from the QR of
+  // the rows transposed; none narrowed if the rows are numerically zero.
   Small<N> free;
-  qr.complement(rank, free);
+  const auto complementOfRows = [&](auto& qr, const auto& rows_transposed) {
+    qr.compute(rows_transposed);
+    const Eigen::Index rank = qr.rank(threshold);
+    if (rank > 0) qr.complement(rank, free);
+    return rank > 0;
+  };
+  bool narrows = false;
+  if (z_is_identity_ && m == kPoseRows) {
+    SmallQr<N, kPoseRows, N, kPoseRows> qr;  // the top level's usual shape, at a fixed size
+    narrows = complementOfRows(qr, level.A.transpose());
+  } else {
+    SmallQr<N, N + kMaxRows> qr;
+    narrows = z_is_identity_ ? complementOfRows(qr, level.A.transpose())
+                             : complementOfRows(qr, (level.A * Z_).transpose());  // dz × m
+  }
+  if (!narrows) return;
   Basis narrowed;
   toVariables(free, narrowed);
   Z_ = narrowed;

@@ -26,8 +26,11 @@ template <int n>
     TELELOCO_UNROLL
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     if (!(d > 0.0)) return false;  // also catches NaN
+    // 1/L(j, j) as sqrt(d) · (1/d): the square root and the division both start from d and
+    // run side by side, where 1/sqrt(d) would wait for one before the other. Each column's
+    // chain (and the next column needs this one's) is then a square root long, not both.
     L(j, j) = std::sqrt(d);
-    const double inv = 1.0 / L(j, j);
+    const double inv = L(j, j) * (1.0 / d);
     TELELOCO_UNROLL
     for (int i = j + 1; i < n; ++i) {
       double s = A(i, j);
@@ -43,15 +46,18 @@ template <int n>
 template <int n>
 void choleskyInverse(const Square<n>& L, Square<n>& A_inv) {
   double M[n][n];  // L⁻¹; only its lower triangle is written and read
+  // n divisions, not n(n+1)/2: every entry of row i is scaled by the reciprocal of L(i, i)
+  // (a division takes several times a multiplication's time, and they dominate at these sizes).
+  TELELOCO_UNROLL
+  for (int i = 0; i < n; ++i) M[i][i] = 1.0 / L(i, i);
   TELELOCO_UNROLL
   for (int j = 0; j < n; ++j) {
-    M[j][j] = 1.0 / L(j, j);
     TELELOCO_UNROLL
     for (int i = j + 1; i < n; ++i) {
       double s = 0.0;
       TELELOCO_UNROLL
       for (int k = j; k < i; ++k) s -= L(i, k) * M[k][j];
-      M[i][j] = s / L(i, i);
+      M[i][j] = s * M[i][i];
     }
   }
   TELELOCO_UNROLL

@@ -7,7 +7,9 @@ namespace teleloco {
 namespace {
 
 /// Newton–Euler in the root frame. a_root is the acceleration given to the (fixed) root:
-/// −gravity to include gravity, zero to leave it out.
+/// −gravity to include gravity, zero to leave it out. Without joint accelerations (C q̇), the
+/// q̈ terms are left out at compile time rather than multiplied by zeros.
+template <bool with_qdd>
 void newtonEuler(const Model& model, Data& data, const VecN& qd, const VecN& qdd,
                  const Vec3& a_root, VecN& tau) {
   std::array<Vec3, kDof> force;   // m a_c of body i
@@ -23,7 +25,8 @@ void newtonEuler(const Model& model, Data& data, const VecN& qd, const VecN& qdd
     const Vec3& z = data.z[i];
     const Vec3 r = p - p_prev;
     a += w_dot.cross(r) + w.cross(w.cross(r));
-    w_dot += z * qdd(j) + w.cross(z * qd(j));
+    if constexpr (with_qdd) w_dot += z * qdd(j);
+    w_dot += w.cross(z * qd(j));
     w += z * qd(j);
     const Vec3 rc = data.com[i] - p;
     const Vec3 a_com = a + w_dot.cross(rc) + w.cross(w.cross(rc));
@@ -50,7 +53,7 @@ void newtonEuler(const Model& model, Data& data, const VecN& qd, const VecN& qdd
 }  // namespace
 
 void rnea(const Model& model, Data& data, const VecN& qd, const VecN& qdd) {
-  newtonEuler(model, data, qd, qdd, -model.gravity, data.tau);
+  newtonEuler<true>(model, data, qd, qdd, -model.gravity, data.tau);
 }
 
 void computeGravity(const Model& model, Data& data) {
@@ -67,7 +70,7 @@ void computeGravity(const Model& model, Data& data) {
 }
 
 void computeCoriolisTorque(const Model& model, Data& data, const VecN& qd) {
-  newtonEuler(model, data, qd, VecN::Zero(), Vec3::Zero(), data.c);
+  newtonEuler<false>(model, data, qd, VecN::Zero(), Vec3::Zero(), data.c);
 }
 
 void computeInertiaMatrix(const Model& model, Data& data) {

@@ -2,18 +2,20 @@
 
 #include <cmath>
 
+#include "control/model/sin_cos.h"
 #include "control/model/unroll.h"
 
 namespace teleloco {
 namespace {
 
+bool isUnitZ(const Vec3& axis) { return axis.x() == 0.0 && axis.y() == 0.0 && axis.z() == 1.0; }
+
 /// R · Rot(axis, angle): the joint frame R turned about a unit axis by angle [rad]. Most arms'
 /// joints turn about their frame's z axis (every Panda joint does); that case is a plain
 /// mixing of two columns, the general one Rodrigues' formula.
-Mat3 rotateAboutAxis(const Mat3& R, const Vec3& axis, double angle) {
-  const double s = std::sin(angle);
-  const double c = std::cos(angle);
-  if (axis.x() == 0.0 && axis.y() == 0.0 && axis.z() == 1.0) {
+Mat3 rotateAboutAxis(const Mat3& R, const Vec3& axis, bool about_z, double angle) {
+  const auto [s, c] = sinCos(angle);
+  if (about_z) {
     Mat3 out;
     out.col(0) = c * R.col(0) + s * R.col(1);
     out.col(1) = c * R.col(1) - s * R.col(0);
@@ -21,6 +23,22 @@ Mat3 rotateAboutAxis(const Mat3& R, const Vec3& axis, double angle) {
     return out;
   }
   return R * (c * Mat3::Identity() + s * skew(axis) + (1.0 - c) * axis * axis.transpose());
+}
+
+/// out = R I Rᵀ for a symmetric I: the lower triangle from R I, mirrored (half the second
+/// product, and exactly symmetric).
+void rotateSymmetric(const Mat3& R, const Mat3& I, Mat3& out) {
+  Mat3 RI;
+  RI.noalias() = R * I;
+  TELELOCO_UNROLL
+  for (int j = 0; j < 3; ++j) {
+    TELELOCO_UNROLL
+    for (int i = j; i < 3; ++i) {
+      const double s = RI(i, 0) * R(j, 0) + RI(i, 1) * R(j, 1) + RI(i, 2) * R(j, 2);
+      out(i, j) = s;
+      out(j, i) = s;
+    }
+  }
 }
 
 }  // namespace
@@ -35,14 +53,20 @@ void forwardKinematics(const Model& model, Data& data, const VecN& q) {
   for (std::size_t i = 0; i < kDof; ++i) {
     const Pose& placement = model.parent_to_joint[i];
     const Vec3& axis = model.axis[i];
-    const Mat3 local = rotateAboutAxis(placement.R, axis, q(static_cast<Eigen::Index>(i)));
-    const Vec3 axis_in_parent = placement.R * axis;
+    const bool about_z = isUnitZ(axis);
+    const Mat3 local = rotateAboutAxis(placement.R, axis, about_z, q(static_cast<Eigen::Index>(i)));
     Pose& body = data.oMi[i];
     body.R.noalias() = parent.R * local;
     body.p = parent.act(placement.p);
-    data.z[i].noalias() = parent.R * axis_in_parent;
+    // The joint's own rotation leaves its axis unchanged, so the axis in the root frame is the
+    // body's rotation of it: for a z axis, the body frame's third column.
+    if (about_z) {
+      data.z[i] = body.R.col(2);
+    } else {
+      data.z[i].noalias() = body.R * axis;
+    }
     data.com[i] = body.act(model.body[i].com);
-    data.inertia[i] = body.R * model.body[i].inertia * body.R.transpose();
+    rotateSymmetric(body.R, model.body[i].inertia, data.inertia[i]);
     parent = body;
   }
   data.oMtip = parent * model.last_to_tip;

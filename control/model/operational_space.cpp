@@ -5,24 +5,30 @@
 namespace teleloco {
 
 void computeOperationalSpace(Data& data, const OperationalSpaceSettings& settings) {
-  Mat6 inverse_inertia;  // J H⁻¹ Jᵀ
+  Mat6 inverse_inertia;  // J H⁻¹ Jᵀ (its lower triangle), then damped
   lowerProductTranspose(data.JHinv, data.J, inverse_inertia);
   double damping = 0.0;
   if (data.m < settings.manipulability_threshold) {
     const double ratio = 1.0 - data.m / settings.manipulability_threshold;
     damping = settings.max_damping * ratio * ratio;
   }
+  const Vec6 undamped = inverse_inertia.diagonal();
+  inverse_inertia.diagonal() = undamped.array() + damping;
   Mat6 L;
-  if (!choleskyFactor<6>(inverse_inertia + damping * Mat6::Identity(), L)) {
+  if (!choleskyFactor<6>(inverse_inertia, L)) {
     // Rank lost numerically while m is still above the threshold: take the full damping.
     damping = settings.max_damping;
-    if (!choleskyFactor<6>(inverse_inertia + damping * Mat6::Identity(), L)) return;
+    inverse_inertia.diagonal() = undamped.array() + damping;
+    if (!choleskyFactor<6>(inverse_inertia, L)) return;
   }
   data.lambda_damping = damping;
   choleskyInverse<6>(L, data.Lambda);
-  data.Jbar.noalias() = data.JHinv.transpose() * data.Lambda;
+  // Jbarᵀ = Λ J H⁻¹ first: both products then run down contiguous columns.
+  Jacobian Jbar_t;
+  Jbar_t.noalias() = data.Lambda * data.JHinv;
+  data.Jbar = Jbar_t.transpose();
   data.N.setIdentity();
-  data.N.noalias() -= data.J.transpose() * data.Jbar.transpose();
+  data.N.noalias() -= data.J.transpose() * Jbar_t;
 }
 
 void computeOperationalCoriolis(Data& data) {

@@ -1,5 +1,6 @@
 teleloco_add_test(test_model
   SOURCES model/test_urdf_loader.cpp model/test_model_identities.cpp model/test_model_alloc.cpp
+          model/test_sin_cos.cpp
   LIBS teleloco_urdf)
 
 teleloco_add_test(test_hqp

@@ -4,6 +4,7 @@
 #include <limits>
 #include <random>
 
+#include "control/hqp/small_qr.h"
 #include "control/hqp/solver.h"
 #include "tests/control/hqp/hqp_reference.h"
 #include "tests/support/alloc_guard.h"
@@ -179,6 +180,50 @@ TEST(HqpSolver, MatchesTheEnumerationReferenceOnSevenVariables) {
     const Problem p = g.problem(kVars);
     solver.reset();
     expectMatchesReference(p, kVars, solver.solve(p), instance);
+  }
+}
+
+// The top level the paper's stack has: one 6-row task over all seven variables (narrowNullspace
+// factorises it at a fixed size), full rank or not, above random lower levels.
+TEST(HqpSolver, MatchesTheEnumerationReferenceUnderAPoseShapedTopLevel) {
+  Generator g(3);
+  Solver solver;
+  for (int instance = 0; instance < 60; ++instance) {
+    const Problem lower = g.problem(kVars);
+    Problem p = lower;
+    p.clearLevels();
+    const int rank = instance % 4 == 0 ? g.integer(1, 5) : 6;
+    const Eigen::MatrixXd A = g.matrix(6, rank) * g.matrix(rank, kVars);
+    ASSERT_TRUE(p.addTask(0, A, Eigen::VectorXd(0.5 * g.matrix(6, 1))));
+    for (int k = 0; k < std::min(lower.level_count, kMaxLevels - 1); ++k) {
+      const Level& level = lower.levels[static_cast<std::size_t>(k)];
+      ASSERT_TRUE(p.addTask(k + 1, level.A, level.b));
+      p.levels[static_cast<std::size_t>(k + 1)].damping = level.damping;
+    }
+    solver.reset();
+    expectMatchesReference(p, kVars, solver.solve(p), instance);
+  }
+}
+
+// The fixed-size QR is the run-time-size one: the same operations in the same order, so the
+// same bits, on full-rank and rank-deficient 7 × 6 matrices.
+TEST(SmallQr, AtAFixedSizeItGivesTheRunTimeSizesBits) {
+  Generator g(4);
+  for (int instance = 0; instance < 200; ++instance) {
+    const int rank = g.integer(1, 6);
+    const Eigen::MatrixXd a = g.matrix(kVars, rank) * g.matrix(rank, 6);
+    SmallQr<kVars, 6, kVars, 6> fixed;
+    SmallQr<kVars, kVars + kMaxRows> sized;
+    fixed.compute(a);
+    sized.compute(a);
+    ASSERT_EQ(Eigen::MatrixXd(fixed.matrixQR()), Eigen::MatrixXd(sized.matrixQR())) << "instance " << instance;
+    for (int j = 0; j < 6; ++j) ASSERT_EQ(fixed.permutation(j), sized.permutation(j));
+    const Eigen::Index r = fixed.rank(1e-9);
+    ASSERT_EQ(r, sized.rank(1e-9));
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kVars, kVars> c_fixed, c_sized;
+    fixed.complement(r, c_fixed);
+    sized.complement(r, c_sized);
+    ASSERT_EQ(Eigen::MatrixXd(c_fixed), Eigen::MatrixXd(c_sized));
   }
 }
 
