@@ -41,6 +41,33 @@ bool inRange(const BasicProblem<N>& p) {
   return true;
 }
 
+// The one direction of null(A) over all N variables, unit length, from the QR of A's free
+// columns (A_F P = Q R, of rank N − 1; free_variable maps its columns to the variables). With
+// every variable free, it is P [−R11⁻¹ r12; 1]; with one variable held (A_F square, invertible),
+// it is −A_F⁻¹ a on the free variables and 1 on the held one, a being A's column there. Both
+// back substitutions are backward stable: ‖A n‖ stays at rounding level relative to ‖A‖ ‖n‖
+// however ill-conditioned R11 is (the residual δR u is at most ε ‖R‖ ‖u‖ ≤ ε ‖R‖ ‖n‖).
+template <int N, typename Qr, typename Level>
+void oneNullDirection(const Qr& qr, Eigen::Index rank, const Level& level,
+                      const std::array<int, N>& free_variable, int held,
+                      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>& direction) {
+  direction.setZero(N, 1);
+  const auto variable = [&](Eigen::Index qr_column) {
+    return free_variable[static_cast<std::size_t>(qr.permutation(qr_column))];
+  };
+  StackVector<N> u;
+  if (held < 0) {
+    u = qr.matrixQR().col(rank).head(rank);  // r12
+  } else {
+    u = level.A.col(held);
+    qr.applyQTranspose(rank, u);
+  }
+  qr.solveR(rank, u);
+  const double scale = 1.0 / std::sqrt(1.0 + u.head(rank).squaredNorm());
+  for (Eigen::Index j = 0; j < rank; ++j) direction(variable(j), 0) = -u(j) * scale;
+  direction(held < 0 ? variable(rank) : held, 0) = scale;
+}
+
 template <int N>
 BasicVector<N> clip(const BasicVector<N>& x, const BasicProblem<N>& p) {
   return x.cwiseMax(p.lower).cwiseMin(p.upper);
@@ -110,6 +137,7 @@ const typename BasicSolver<N>::Result& BasicSolver<N>::solve(const Problem& p) {
         active[v] = 1;
       }
     }
+    level_nullspace_known_ = false;
     if (Z_.cols() > 0 && status == Status::kOk) {
       if (!solveLevel(p, level, active, x, iterations_left)) status = Status::kIterationLimit;
     }
@@ -148,6 +176,12 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
   Eigen::Index held_rank = 0;
   SmallQr<kMaxRows + N, N> lsq;
   Small<N> free;  // N_W, in the coordinates of Z_
+  // With Z_ = I (no level above has rows yet) the feasible directions are the free variables'
+  // own unit vectors, orthonormal as they are: the held rows need no QR, A Z is A's free
+  // columns, Z y a scatter, and a held bound's multiplier the gradient's entry. The top level
+  // (the paper's pose task) is solved so; its answer is the same up to rounding.
+  const bool coordinates = z_is_identity_;
+  std::array<int, N> free_variable{};  // with coordinates: the free variables, in order
 
   // After an unblocked step the iterate is optimal on its working set: the next pass goes
   // straight to the multipliers, reusing that working set's factorisation.
@@ -162,8 +196,14 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
     Vector step = Vector::Zero();
     if (!stationary) {
       Eigen::Index d = dz;
-      const bool all_free = h == 0 && z_is_identity_;  // Z = I: A Z and Z y are skipped
-      if (h == 0) {
+      if (coordinates) {
+        d = N - h;
+        held_rank = h;
+        int c = 0;
+        for (int i = 0; i < N; ++i) {
+          if (active[static_cast<std::size_t>(i)] == 0) free_variable[static_cast<std::size_t>(c++)] = i;
+        }
+      } else if (h == 0) {
         Z = Z_;
       } else {
         held_rows.resize(dz, h);
@@ -184,8 +224,8 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
         const Eigen::Index damping_rows = mu > 0.0 ? N : 0;
         M.resize(m + damping_rows, d);
         rhs.resize(m + damping_rows);
-        if (all_free) {
-          M.topRows(m) = level.A;
+        if (coordinates) {
+          for (Eigen::Index c = 0; c < d; ++c) M.col(c).head(m) = level.A.col(free_variable[static_cast<std::size_t>(c)]);
         } else {
           M.topRows(m).noalias() = level.A * Z;
         }
@@ -194,14 +234,36 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
           // Rows μ x_i of the damped variables (the others get zero rows).
           for (int i = 0; i < N; ++i) {
             const double weight = i < p.damped ? mu : 0.0;
-            M.row(m + i) = weight * Z.row(i);
+            if (coordinates) {
+              M.row(m + i).setZero();
+            } else {
+              M.row(m + i) = weight * Z.row(i);
+            }
             rhs(m + i) = -weight * x(i);
+          }
+          if (coordinates) {
+            for (Eigen::Index c = 0; c < d; ++c) {
+              const int i = free_variable[static_cast<std::size_t>(c)];
+              M(m + i, c) = i < p.damped ? mu : 0.0;
+            }
           }
         }
         lsq.compute(M);
-        minimumNormSolve(lsq, lsq.rank(settings_.rank_tolerance * a_scale), rhs, y);
-        if (all_free) {
-          step = y;
+        const Eigen::Index rank = lsq.rank(settings_.rank_tolerance * a_scale);
+        minimumNormSolve(lsq, rank, rhs, y);
+        // With every variable free, rank N − 1 leaves null(A) one direction; with one held, only
+        // if A's free columns are square (m = N − 1) and invertible: then the held column is in
+        // their range, and rank A = N − 1 too (with more rows it need not be, and null(A) may
+        // be empty).
+        const bool one_direction = rank == N - 1 && (h == 0 || (h == 1 && m == rank));
+        if (coordinates && mu == 0.0 && one_direction && !level_nullspace_known_) {
+          // M is A's free columns alone, ranked on narrowNullspace's threshold (a_scale is A's
+          // largest coefficient when μ = 0): its factorisation gives the level's nullspace too.
+          oneNullDirection<N>(lsq, rank, level, free_variable, h == 1 ? held[0] : -1, level_nullspace_);
+          level_nullspace_known_ = true;
+        }
+        if (coordinates) {
+          for (Eigen::Index c = 0; c < d; ++c) step(free_variable[static_cast<std::size_t>(c)]) = y(c);
         } else {
           step.noalias() = Z * y;
         }
@@ -216,9 +278,15 @@ bool BasicSolver<N>::solveLevel(const Problem& p, const Level& level, ActiveSet&
       // higher levels must come from them alone, Zᵀ g = (Z_W)ᵀ λ_W.
       Vector gradient = level.A.transpose() * (level.A * x - level.b);
       if (mu > 0.0) gradient.head(p.damped) += mu * mu * x.head(p.damped);
-      const SmallVector<N> projected = Z_.transpose() * gradient;
       SmallVector<N> lambda;
-      held_qr.solve(held_rank, projected, lambda);
+      if (coordinates) {
+        // Z_ = I and each held row is a unit vector: λ_j is the gradient's entry.
+        lambda.resize(h);
+        for (int j = 0; j < h; ++j) lambda(j) = gradient(held[static_cast<std::size_t>(j)]);
+      } else {
+        const SmallVector<N> projected = Z_.transpose() * gradient;
+        held_qr.solve(held_rank, projected, lambda);
+      }
       int release = -1;
       double worst = 1e-10 * scale;
       for (int j = 0; j < h; ++j) {
@@ -268,6 +336,11 @@ void BasicSolver<N>::narrowNullspace(const Level& level) {
   const Eigen::Index m = level.A.rows();
   const Eigen::Index dz = Z_.cols();
   if (m == 0 || dz == 0) return;
+  if (level_nullspace_known_) {  // found while solving the level (oneNullDirection)
+    Z_ = level_nullspace_;
+    z_is_identity_ = false;
+    return;
+  }
   const double threshold = settings_.rank_tolerance * level.A.cwiseAbs().maxCoeff();
   if (dz == 1) {
     // One direction left: the level's rows either move along it (then none is left; the QR of

@@ -90,6 +90,11 @@ class BasicSolver {
   // Z_ is the identity until the first level with rows narrows it: the products with it are
   // skipped then (the top level, the largest, works on all of R^N).
   bool z_is_identity_ = false;
+  // The current level's nullspace when it is one direction and the level's own solve already
+  // had it (oneNullDirection in solver.cpp: the top level with at most one bound held and no
+  // damping, the paper's pose task's usual case): narrowNullspace then factorises nothing.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N> level_nullspace_;
+  bool level_nullspace_known_ = false;
 };
 
 using Result = BasicResult<kVars>;

@@ -205,6 +205,29 @@ TEST(HqpSolver, MatchesTheEnumerationReferenceUnderAPoseShapedTopLevel) {
   }
 }
 
+// A top level of more rows than free directions with one variable held: its free columns have
+// rank N − 1, but the held column is outside their span, so nothing is left to the lower level
+// (a solver that took the free columns' rank for A's would let level 2 pull x_6 off its bound).
+TEST(HqpSolver, AHeldVariableOutsideTheFreeColumnsSpanLeavesNoDirection) {
+  Problem p;
+  p.lower.setConstant(-10.0);
+  p.upper.setConstant(10.0);
+  p.upper(6) = 1.0;
+  p.clearLevels();
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(kVars, kVars);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(kVars);
+  b(6) = 5.0;  // beyond the bound: x_6 is held at 1
+  ASSERT_TRUE(p.addTask(0, A, b));
+  Problem alone = p;
+  ASSERT_TRUE(p.addTask(1, Eigen::MatrixXd(Eigen::MatrixXd::Identity(kVars, kVars)), Eigen::VectorXd(Eigen::VectorXd::Zero(kVars))));
+  Solver solver;
+  const Result top = solver.solve(alone);
+  solver.reset();
+  const Result both = solver.solve(p);
+  EXPECT_DOUBLE_EQ(both.x(6), 1.0);
+  EXPECT_NEAR(both.objectives[0], top.objectives[0], 1e-12);
+}
+
 // The fixed-size QR is the run-time-size one: the same operations in the same order, so the
 // same bits, on full-rank and rank-deficient 7 × 6 matrices.
 TEST(SmallQr, AtAFixedSizeItGivesTheRunTimeSizesBits) {
