@@ -40,7 +40,7 @@ target_link_libraries(teleloco_programs PUBLIC teleloco_program_config teleloco_
                       PRIVATE teleloco_sim_network teleloco_urdf teleloco_flags)
 
 add_executable(teleloco teleloco_main.cpp offline/model_command.cpp offline/hqp_command.cpp offline/hqp_json.cpp
-               sim/sim_command.cpp latency_command.cpp data_paths.cpp)
+               sim/sim_command.cpp latency_command.cpp keygen_command.cpp data_paths.cpp)
 target_link_libraries(teleloco PRIVATE teleloco_programs teleloco_cli_text teleloco_urdf teleloco_hqp teleloco_sim_run
                       teleloco_timing_report CLI11::CLI11 nlohmann_json::nlohmann_json teleloco_flags)
 # The shipped files when the command line names none: installed, <prefix>/share/teleloco; else

@@ -7,6 +7,7 @@
 #include <exception>
 #include <iostream>
 
+#include "firmware/keygen_command.h"
 #include "firmware/latency_command.h"
 #include "firmware/offline/hqp_command.h"
 #include "firmware/offline/model_command.h"
@@ -25,7 +26,8 @@ int main(int argc, char** argv) {
                                teleloco::cli::addRobotCommand(app),
                                teleloco::cli::addStationCommand(app),
                                teleloco::cli::addWorldCommand(app),
-                               teleloco::cli::addRelayCommand(app)};
+                               teleloco::cli::addRelayCommand(app),
+                               teleloco::cli::addKeygenCommand(app)};
 
   CLI11_PARSE(app, argc, argv);
 

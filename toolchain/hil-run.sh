@@ -73,6 +73,11 @@ else
 fi
 mkdir -p "$out"
 
+# The link's key (both configs name link.key beside them): a new one for a set-up that has none.
+if grep -q '^  key_file: link.key' "$config/robot.yaml" && [ ! -f "$config/link.key" ]; then
+  "$teleloco" keygen "$config/link.key" > /dev/null
+fi
+
 pids=()
 publish() {  # the work folder's files into OUTDIR (once; the verdict below reads them there)
   if [ "$out" != "$final" ]; then

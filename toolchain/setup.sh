@@ -11,6 +11,8 @@ host_packages=(
   libeigen3-dev liburdfdom-dev libtinyxml2-dev libtinyxml-dev libconsole-bridge-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libyaml-cpp-dev
   libode-dev libevdev-dev gnuplot-nox
+  # the link's authentication (docs/protocols.md §4.7)
+  libsodium-dev
   liborocos-kdl-dev libkdl-parser-dev nlohmann-json3-dev
   # cyclictest, printed beside `teleloco latency`
   rt-tests
@@ -30,7 +32,7 @@ host_packages=(
 # Only packages that Debian marks Multi-Arch: same can sit beside their amd64 twins; the rest
 # (yaml-cpp, ODE) go into a private sysroot (toolchain/arm64-sysroot.sh, below).
 arm64_packages=(
-  liburdfdom-dev:arm64 libgtest-dev:arm64 libevdev-dev:arm64 libccd2:arm64
+  liburdfdom-dev:arm64 libgtest-dev:arm64 libevdev-dev:arm64 libccd2:arm64 libsodium-dev:arm64
   # the runtime the emulated tests load (toolchain/aarch64-linux-gnu.cmake: qemu -L /)
   libc6:arm64 libstdc++6:arm64 libgcc-s1:arm64
 )

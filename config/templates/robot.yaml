@@ -49,6 +49,8 @@ link:                                   # the robot's end of the station link (d
   local_port: 47210                     # REQUIRED [UDP port] 1–65535 — the station's link.peer_port
   peer_address: 192.168.10.1            # REQUIRED [IPv4] — the station
   peer_port: 47220                      # REQUIRED [UDP port] 1–65535 — the station's link.local_port
+  key_file: /etc/teleloco/link.key     # REQUIRED [path] — the link's pre-shared key, the same file as the station's;
+                                        #   mode 0600 (teleloco keygen writes one; docs/deployment.md)
   max_drain: 64                         # [datagrams] 1–4096 — read per tick at most
   hold_ms: 20                           # [ms] 2–1000 — T1: older commands, the robot holds
   lost_ms: 200                          # [ms] > hold_ms, ≤ 10000 — T2: the link is lost (safe state)

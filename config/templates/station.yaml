@@ -51,6 +51,8 @@ link:                                   # the station's end of the link (docs/pr
   local_port: 47220                     # REQUIRED [UDP port] 1–65535 — the robot's link.peer_port
   peer_address: 192.168.10.2            # REQUIRED [IPv4] — the robot
   peer_port: 47210                      # REQUIRED [UDP port] 1–65535 — the robot's link.local_port
+  key_file: /etc/teleloco/link.key     # REQUIRED [path] — the link's pre-shared key, the same file as the robot's;
+                                        #   mode 0600 (teleloco keygen writes one; docs/deployment.md)
   max_drain: 64                         # [datagrams] 1–4096
   hold_ms: 20                           # [ms] 2–1000 — T1: older statuses, the station holds
   lost_ms: 200                          # [ms] > hold_ms, ≤ 10000 — T2: the link is lost

@@ -1,10 +1,12 @@
 #pragma once
 /// @file arm_paced_loop.h
 /// The deployed loop of a side that drives a torque-controlled arm: paced by the arm's stream, as
-/// the vendor's library runs its control loop. Each tick starts when the arm's next state is in,
-/// so the answer leaves at once and reaches the arm within its cycle, whatever the phase between
-/// the two computers' clocks; if no state comes within 1.5 periods the tick runs anyway (the
-/// supervisor then judges the state stale). A loop on its own deadlines would answer at a fixed
+/// the vendor's library runs its control loop. Each tick starts when the arm's next state is in —
+/// a new, valid state from the arm's own address (hal::UdpArm::waitForState): a wake-up that
+/// brings none (a duplicate, junk, a foreign datagram, a socket error) starts nothing, so no
+/// controller advances faster than the arm — and the answer leaves at once and reaches the arm
+/// within its cycle, whatever the phase between the two computers' clocks; if no state comes
+/// within 1.5 periods the tick runs anyway (the supervisor then judges the state stale). A loop on its own deadlines would answer at a fixed
 /// but arbitrary phase instead, and near the arm's cycle boundary lose commands to jitter — which
 /// the hardware-in-the-loop runs showed (docs/hil.md). Its wake-up latency is the time from the
 /// state's arrival at the socket (the kernel's stamp) to the start of the tick that answers it.
@@ -26,7 +28,7 @@ struct PacedRun {
 /// state's latency (in program time, as the executive's other times). time_scale: the programs'
 /// common scale (the wait is a real-time poll of 1.5 periods of program time).
 template <class Executive, class Finished>
-PacedRun runPacedByArm(Executive& executive, const hal::UdpArm& arm, double time_scale, Finished finished) {
+PacedRun runPacedByArm(Executive& executive, hal::UdpArm& arm, double time_scale, Finished finished) {
   const auto wait = static_cast<hal::Nanoseconds>(std::llround(1.5e6 / time_scale));
   PacedRun run;
   hal::Nanoseconds answered = 0;  // the arrival stamp of the newest state answered

@@ -14,6 +14,7 @@
 #include "control/model/kinematics.h"
 #include "control/model/urdf_loader.h"
 #include "hal/linux/canopen.h"
+#include "hal/linux/link_key.h"
 
 namespace teleloco::programs {
 namespace {
@@ -141,13 +142,21 @@ const std::set<std::string> kArmClientKeys = {
     "address", "port", "local_address", "local_udp_port", "announce_udp_port", "arm_udp_port",
     "connect_timeout_ms", "request_timeout_ms", "first_state_timeout_ms", "period_ms", "lost_state_limit"};
 
-/// One end of the station–robot link and its loss policy (T1, T2).
+/// One end of the station–robot link, its key and its loss policy (T1, T2).
 void readLink(const YamlSection& root, hal::UdpLinkSettings& l, exec::LinkTimeouts& t) {
-  const YamlSection s = root.section(
-      "link", {"local_address", "local_port", "peer_address", "peer_port", "max_drain", "hold_ms", "lost_ms"});
+  const YamlSection s = root.section("link", {"local_address", "local_port", "peer_address", "peer_port", "key_file",
+                                              "max_drain", "hold_ms", "lost_ms"});
   s.require("local_port", "the other end sends here");
   s.require("peer_address", "the other end's address");
   s.require("peer_port", "the other end's local_port");
+  s.require("key_file", "the link's pre-shared key, the same at both ends (teleloco keygen writes one)");
+  std::string key_file;
+  s.path("key_file", key_file);
+  try {
+    l.key = hal::readLinkKey(key_file);
+  } catch (const std::exception& e) {
+    s.fail("key_file", e.what());
+  }
   s.ipv4("local_address", l.local_address);
   s.port("local_port", l.local_port, false);
   s.ipv4("peer_address", l.peer_address);

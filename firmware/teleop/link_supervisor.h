@@ -50,6 +50,12 @@ class LinkSupervisor {
     return state_;
   }
 
+  /// The peer's view of the link lapsed (it holds or lost it) though this side's is live: nothing
+  /// moves until the operator re-engages.
+  void requireEngage() {
+    if (state_ == hal::LinkState::kLive) state_ = hal::LinkState::kAwaitingEngage;
+  }
+
   hal::LinkState state() const { return state_; }
   bool live() const { return state_ == hal::LinkState::kLive; }
   /// Since the newest fresh message [ns].

@@ -99,7 +99,7 @@ void RobotSystem::readDevices(hal::Nanoseconds now) {
   // integrators jump. The overrun policy tolerates overrun_limit late ticks in a row.
   const hal::Nanoseconds elapsed = last_tick_ < 0 ? kTick : now - last_tick_;
   last_tick_ = now;
-  dt_ = std::clamp(hal::toSeconds(elapsed), 0.5e-3, 5e-3);
+  dt_ = std::clamp(hal::toSeconds(elapsed), kMinStep, kMaxStep);
 
   if (!watches_started_) {
     follower_sequence_.start(follower_state_.sequence, now);
@@ -143,18 +143,32 @@ void RobotSystem::receiveCommand(hal::Nanoseconds now) {
   // The link's own loss is the supervisor's input, not a reason to stay unhealthy.
   const bool healthy = ((faults_now_ | faults_) & ~kFaultLink) == 0;
   const bool engage = fresh && (command_.flags & hal::kLinkFlagEngage) != 0;
-  const hal::LinkState state = supervisor_.update(now, fresh, healthy, engage);
+  hal::LinkState state = supervisor_.update(now, fresh, healthy, engage);
   // Before the first command the robot waits for its station (holding): a state, not a fault.
   fault(!have_command_ || supervisor_.age(now) <= settings_.link.lost, kFaultLink);
 
+  // The station's own view of the link: live, or engaging (it sends the flag only while its view
+  // is fresh, so the flag never overrides a station that shows the link lost).
   const bool station_live =
-      command_.station_state == hal::LinkState::kLive || (command_.flags & hal::kLinkFlagEngage) != 0;
+      command_.station_state == hal::LinkState::kLive ||
+      (command_.station_state == hal::LinkState::kAwaitingEngage && (command_.flags & hal::kLinkFlagEngage) != 0);
+  // Both views must be live: when the station's lapses, so does the robot's, and only a re-engage
+  // (a new epoch, anchored anew) moves again; the station is told (robot_state) and offers it.
+  if (have_command_ && !station_live) {
+    supervisor_.requireEngage();
+    state = supervisor_.state();
+  }
   const bool was_moving = moving_;
-  moving_ = have_command_ && state == hal::LinkState::kLive && station_live;
-  // Every start of motion and every new epoch anchors at the tip's measured pose: no jump.
-  if (moving_ && (!was_moving || command_.epoch != anchored_epoch_)) {
+  // An epoch whose motion was interrupted is spent: the operator's offset went on meanwhile, so
+  // resuming it would step the reference by that much. Motion resumes only with a new epoch
+  // (a re-engage), which anchors at the tip's measured pose: no jump.
+  const bool new_epoch = command_.epoch != anchored_epoch_;
+  moving_ = have_command_ && state == hal::LinkState::kLive && station_live && (new_epoch || !epoch_spent_);
+  if (was_moving && !moving_) epoch_spent_ = true;
+  if (moving_ && (new_epoch || !was_moving)) {
     reference_.anchor(follower_data_.oMtip);
     anchored_epoch_ = command_.epoch;
+    epoch_spent_ = false;
   }
   if (moving_ && command_.control_mode == 1) {
     const OffsetFrame frame =

@@ -136,6 +136,7 @@ class RobotSystem {
   hal::LinkCommand command_{};
   bool have_command_ = false;
   std::uint32_t anchored_epoch_ = 0;
+  bool epoch_spent_ = false;  ///< the anchored epoch's motion was interrupted: only a new one moves
   bool moving_ = false;
   bool follower_released_ = false;  ///< the arm holds itself: no torque is computed or sent again
   OperatorReference reference_;

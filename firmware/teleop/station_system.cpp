@@ -113,10 +113,11 @@ void StationSystem::readDevices(hal::Nanoseconds now) {
   faults_now_ = 0;
   const hal::Nanoseconds elapsed = last_tick_ < 0 ? kTick : now - last_tick_;
   last_tick_ = now;
-  dt_ = std::clamp(hal::toSeconds(elapsed), 0.5e-3, 5e-3);
+  dt_ = std::clamp(hal::toSeconds(elapsed), kMinStep, kMaxStep);
   if (!watches_started_) {
     leader_sequence_.start(leader_state_.sequence, now);
     supervisor_.start(now);
+    engage_started_ = now;
     watches_started_ = true;
   }
   if (devices_.leader) {
@@ -183,6 +184,12 @@ void StationSystem::exchange(hal::Nanoseconds now) {
   const bool confirmed = have_status_ && status_.robot_state == hal::LinkState::kLive && status_.epoch == epoch_;
   if (confirmed) engage_pending_ = false;
   const hal::LinkState own = supervisor_.update(now, fresh, (faults_now_ | faults_) == 0, confirmed);
+  // An engagement the robot has not confirmed lapses after T2, or as soon as the station's view
+  // of the link is lost: the flag never outlives the statuses, so the robot cannot follow a
+  // station that shows the link lost (start-up's engagement counts from the first tick).
+  if (engage_pending_ && (own == hal::LinkState::kLost || now - engage_started_ > settings_.link.lost)) {
+    engage_pending_ = false;
+  }
   // The robot may need re-engaging though the station saw no gap (its own fault, its own gap).
   const bool robot_waits = have_status_ && !engage_pending_ && status_.robot_state != hal::LinkState::kLive;
   operator_state_ = own == hal::LinkState::kLive && robot_waits ? status_.robot_state : own;
@@ -191,6 +198,7 @@ void StationSystem::exchange(hal::Nanoseconds now) {
   if (engage_key_ && can_engage && !engage_pending_) {
     restartEpoch();
     engage_pending_ = true;
+    engage_started_ = now;
   }
 
   const bool mouse = settings_.interface == OperatorInterface::kMouse;

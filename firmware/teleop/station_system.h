@@ -120,6 +120,7 @@ class StationSystem {
   hal::LinkCommand command_{};
   std::uint32_t epoch_ = 1;
   bool engage_pending_ = true;   ///< start-up is an engagement: the first epoch carries the flag
+  hal::Nanoseconds engage_started_ = 0;  ///< when the pending engagement began (it lapses after T2)
   bool engage_key_ = false;      ///< the engage key's rising edge this tick
   hal::LinkState operator_state_ = hal::LinkState::kAwaitingEngage;
 

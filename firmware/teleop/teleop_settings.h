@@ -38,6 +38,13 @@ struct StationSettings {
   hal::Nanoseconds stale_timeout = 50 * hal::kMillisecond;  ///< older operator input is a fault
 };
 
+/// Each tick's time step is the clock's time since the tick before, bounded to [kMinStep,
+/// kMaxStep] [s]: a late tick must not make the integrators jump, and a step never collapses to 0
+/// (the velocity bounds divide by it). The pace comes from the clock and the arm's new states,
+/// never from wake-ups (firmware/programs/arm_paced_loop.h).
+inline constexpr double kMinStep = 0.1e-3;
+inline constexpr double kMaxStep = 5e-3;
+
 struct RobotSettings {
   StackSettings stack = StackSettings::paperDefaults();
   bool manipulability = true;              ///< eq. 15 on (the paper's comparison switches it)

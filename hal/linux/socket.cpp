@@ -1,5 +1,7 @@
 #include "hal/linux/socket.h"
 
+#include <algorithm>
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/tcp.h>
@@ -115,8 +117,11 @@ std::uint16_t localPort(int fd) {
 }
 
 bool waitReadable(int fd, hal::Nanoseconds timeout) {
+  // ppoll, not poll: poll's whole milliseconds would round a 1.5 ms wait up to 2.
   pollfd p{fd, POLLIN, 0};
-  return ::poll(&p, 1, pollTimeoutMs(timeout)) > 0;
+  const hal::Nanoseconds wait = std::max<hal::Nanoseconds>(timeout, 0);
+  const timespec t{static_cast<time_t>(wait / hal::kSecond), static_cast<long>(wait % hal::kSecond)};
+  return ::ppoll(&p, 1, &t, nullptr) > 0;
 }
 
 void readExact(int fd, wire::Bytes out, hal::Nanoseconds timeout, const char* what) {
@@ -167,10 +172,12 @@ bool enableArrivalStamps(int fd) {
   return ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) == 0;
 }
 
-long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arrival) {
+long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arrival, sockaddr_in* from) {
   iovec data{buffer.data(), buffer.size()};
   alignas(cmsghdr) unsigned char control[CMSG_SPACE(sizeof(timespec))];
   msghdr message{};
+  message.msg_name = from;
+  message.msg_namelen = from != nullptr ? sizeof *from : 0;
   message.msg_iov = &data;
   message.msg_iovlen = 1;
   message.msg_control = control;

@@ -66,8 +66,13 @@ long receiveDatagram(int fd, wire::Bytes buffer, sockaddr_in* from = nullptr);
 /// it offers none (qemu-user does not): the datagrams then arrive unstamped (arrival 0).
 bool enableArrivalStamps(int fd);
 /// receiveDatagram for a socket with arrival stamps: also the kernel's arrival time of the
-/// datagram [ns, CLOCK_REALTIME] in `arrival` (0 if it gave none). One recvmsg, no allocation.
-long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arrival);
+/// datagram [ns, CLOCK_REALTIME] in `arrival` (0 if it gave none), and its sender in `from`.
+/// One recvmsg, no allocation.
+long receiveStampedDatagram(int fd, wire::Bytes buffer, hal::Nanoseconds& arrival, sockaddr_in* from = nullptr);
+/// Whether a datagram's sender is the configured peer: the same IPv4 address and port.
+inline bool sameEndpoint(const sockaddr_in& a, const sockaddr_in& b) {
+  return a.sin_family == b.sin_family && a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
+}
 /// CLOCK_REALTIME now [ns]: the clock of the arrival stamps.
 hal::Nanoseconds realtimeNow();
 

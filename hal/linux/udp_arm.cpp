@@ -1,11 +1,14 @@
 #include "hal/linux/udp_arm.h"
 
 #include <sys/socket.h>
+#include <time.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <stdexcept>
+
+#include "hal/linux/realtime_clock.h"
 
 namespace teleloco::hal {
 namespace {
@@ -204,9 +207,23 @@ void UdpArm::disconnect() {
   udp_.reset();
 }
 
-bool UdpArm::waitForState(Nanoseconds timeout) const {
-  if (have_state_ && armwire::newer(newest_.id, last_answered_)) return true;
-  return net::waitReadable(udp_.get(), timeout);
+bool UdpArm::waitForState(Nanoseconds timeout) {
+  const auto unanswered = [&] { return have_state_ && armwire::newer(newest_.id, last_answered_); };
+  const Nanoseconds deadline = monotonicNow() + timeout;  // real time: the socket's
+  for (int i = 0; i < kMaxWakeups; ++i) {
+    if (unanswered()) return true;
+    const Nanoseconds left = deadline - monotonicNow();
+    if (left <= 0 || !net::waitReadable(udp_.get(), left)) return false;
+    drainStates();
+  }
+  // A flood: the rest of the wait is slept, not spun.
+  const Nanoseconds left = deadline - monotonicNow();
+  if (left > 0) {
+    const timespec t{static_cast<time_t>(left / kSecond), static_cast<long>(left % kSecond)};
+    ::nanosleep(&t, nullptr);
+  }
+  drainStates();
+  return unanswered();
 }
 
 void UdpArm::recordIds(std::uint64_t id) {
@@ -219,11 +236,18 @@ void UdpArm::recordIds(std::uint64_t id) {
 void UdpArm::drainStates() {
   for (int i = 0; i < kMaxDrainPerTick; ++i) {
     Nanoseconds arrival = 0;
-    const long n = net::receiveStampedDatagram(udp_.get(), receive_buffer_, arrival);
+    sockaddr_in from{};
+    const long n = net::receiveStampedDatagram(udp_.get(), receive_buffer_, arrival, &from);
     if (n == -EAGAIN) return;
     if (n < 0) {
       ++counters_.receive_errors;
       return;
+    }
+    // Only the arm's own socket (where commands go) sends states: anyone else's is foreign,
+    // however well-formed — one forged state with a huge id would make every real one stale.
+    if (!net::sameEndpoint(from, arm_udp_)) {
+      counters_.dropped.count(DropReason::kForeign);
+      continue;
     }
     const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
     armwire::StateMessage message;

@@ -69,9 +69,13 @@ class UdpArm final : public LifecycleDevice<Arm> {
   Status read(ArmState& state) override;
   Status write(const ArmCommand& command) override;
 
-  /// For a loop paced by the arm's stream: returns at once if the newest state has not been
-  /// answered yet, else blocks until a datagram is pending or timeout passes (false).
-  bool waitForState(Nanoseconds timeout) const;
+  /// For a loop paced by the arm's stream: true as soon as a new, valid state from the arm is
+  /// there that has not been answered yet; false once timeout has passed without one. A wake-up
+  /// that brings no such state — a duplicate, a malformed or foreign datagram, a socket error —
+  /// goes back to waiting: time is the clock's, never the number of wake-ups. Bounded: after
+  /// kMaxWakeups fruitless wake-ups it sleeps out the rest of the timeout.
+  bool waitForState(Nanoseconds timeout);
+  static constexpr int kMaxWakeups = 256;
   /// Clears a reflex (a deliberate call, outside the loop); the arm returns to idle and the
   /// device to inactive, ready for activate().
   Status resetReflex();

@@ -78,8 +78,7 @@ bool UdpCanTransport::receive(Frame& frame) {
 }
 
 bool UdpCanTransport::fromPeer(const sockaddr_in& from) const {
-  return from.sin_family == AF_INET && from.sin_addr.s_addr == peer_.sin_addr.s_addr &&
-         from.sin_port == peer_.sin_port;
+  return net::sameEndpoint(from, peer_);
 }
 
 void UdpCanTransport::readKernelDrops() {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "hal/linux/link_key.h"
+
 namespace teleloco::hal {
 namespace {
 
@@ -26,7 +28,7 @@ void validate(const UdpLinkSettings& s) {
 
 template <class Interface>
 UdpLink<Interface>::UdpLink(UdpLinkSettings settings, const Clock& clock)
-    : settings_(std::move(settings)), clock_(clock) {
+    : settings_(std::move(settings)), clock_(clock), session_(newLinkSession()) {
   validate(settings_);
 }
 
@@ -55,9 +57,7 @@ Status UdpLink<Interface>::activate() {
   for (int i = 0; i < kMaxDiscard; ++i) {
     if (net::receiveDatagram(socket_.get(), receive_buffer_) < 0) break;  // EAGAIN: empty
   }
-  have_newest_ = false;
   fresh_ = false;
-  arrival_ = 0;
   have_round_trip_ = false;
   round_trip_ = 0.0;
   success_.clear();
@@ -84,14 +84,20 @@ Status UdpLink<Interface>::send(const Out& message) {
   }
   linkwire::Message<Out> out{{}, message};
   const Nanoseconds now = clock_.now();
+  out.stamps.sender_session = session_;
   out.stamps.id = next_id_++;  // a failed send uses its id up: the peer sees the loss as a gap
   out.stamps.sent = now;
-  if (have_newest_) {
-    out.stamps.echo = newest_.stamps.id;
-    out.stamps.echo_sent = newest_.stamps.sent;
-    out.stamps.hold = now - arrival_;
+  // The session named (§4.7): the bound one, unless it fell silent while a candidate spoke.
+  Heard named{};
+  if (have_newest_) named = {bound_, newest_.stamps.id, newest_.stamps.sent, arrival_};
+  if (candidate_.session != 0 && (!have_newest_ || now - arrival_ > kBoundSilence)) named = candidate_;
+  if (named.session != 0) {
+    out.stamps.receiver_session = named.session;
+    out.stamps.echo = named.id;
+    out.stamps.echo_sent = named.sent;
+    out.stamps.hold = now - named.arrival;
   }
-  const std::size_t size = linkwire::encode(out, send_buffer_);
+  const std::size_t size = linkwire::encode(out, settings_.key, send_buffer_);
   last_sent_id_ = out.stamps.id;
   if (net::sendDatagram(socket_.get(), wire::ConstBytes(send_buffer_).first(size), peer_) != 0) {
     ++counters_.send_errors;
@@ -105,21 +111,23 @@ template <class Interface>
 void UdpLink<Interface>::drain(Nanoseconds now) {
   bool accepted = false;
   for (int i = 0; i < settings_.max_drain; ++i) {
-    const long n = net::receiveDatagram(socket_.get(), receive_buffer_);
+    sockaddr_in from{};
+    const long n = net::receiveDatagram(socket_.get(), receive_buffer_, &from);
     if (n == -EAGAIN) break;
     if (n < 0) {
       ++counters_.receive_errors;
       break;
     }
-    const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
-    linkwire::Message<In> message;
-    const DropReason reason = linkwire::decode(wire::ConstBytes(receive_buffer_).first(size), message);
-    if (reason != DropReason::kNone) {
-      counters_.dropped.count(reason);
+    if (!net::sameEndpoint(from, peer_)) {
+      counters_.dropped.count(DropReason::kForeign);  // judged before a byte of it is read
       continue;
     }
-    if (have_newest_ && !wire::newer(message.stamps.id, newest_.stamps.id)) {
-      counters_.dropped.count(DropReason::kStale);  // older, or a duplicate
+    const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
+    linkwire::Message<In> message;
+    DropReason reason = linkwire::decode(wire::ConstBytes(receive_buffer_).first(size), settings_.key, message);
+    if (reason == DropReason::kNone) reason = judgeSession(message.stamps, now);
+    if (reason != DropReason::kNone) {
+      counters_.dropped.count(reason);
       continue;
     }
     newest_ = message;
@@ -130,6 +138,46 @@ void UdpLink<Interface>::drain(Nanoseconds now) {
     accepted = true;
   }
   if (accepted) sampleRoundTrip(now);
+}
+
+template <class Interface>
+bool UdpLink<Interface>::retired(std::uint64_t session) const {
+  for (const std::uint64_t r : retired_) {
+    if (r == session) return true;
+  }
+  return false;
+}
+
+template <class Interface>
+DropReason UdpLink<Interface>::judgeSession(const linkwire::Stamps& s, Nanoseconds now) {
+  if (retired(s.sender_session)) return DropReason::kBadSession;  // a peer we left: never again
+  if (s.sender_session == bound_) {
+    if (s.receiver_session != session_) return DropReason::kBadSession;
+    // The replay window: only what is newer than the newest accepted (a duplicate is not).
+    return have_newest_ && !wire::newer(s.id, newest_.stamps.id) ? DropReason::kStale : DropReason::kNone;
+  }
+  if (s.receiver_session != 0 && s.receiver_session != session_) return DropReason::kBadSession;
+  // The handshake: a new peer session that has lately heard this one, so not a replay.
+  Nanoseconds echo_age = 0;
+  const bool heard_us_lately = s.receiver_session == session_ && s.echo != 0 && last_sent_id_ != 0 &&
+                               !wire::newer(s.echo, last_sent_id_) &&
+                               !__builtin_sub_overflow(now, s.echo_sent, &echo_age) && echo_age >= 0 &&
+                               echo_age <= kHandshakeWindow;
+  if (heard_us_lately) {
+    if (bound_ != 0) {
+      retired_[next_retired_] = bound_;
+      next_retired_ = (next_retired_ + 1) % retired_.size();
+    }
+    bound_ = s.sender_session;
+    have_newest_ = false;
+    if (candidate_.session == bound_) candidate_ = {};
+    ++counters_.bindings;
+    return DropReason::kNone;
+  }
+  if (candidate_.session != s.sender_session || wire::newer(s.id, candidate_.id)) {
+    candidate_ = {s.sender_session, s.id, s.sent, now};
+  }
+  return DropReason::kUnbound;
 }
 
 template <class Interface>

@@ -17,17 +17,25 @@ const char* toString(DropReason reason) {
     case DropReason::kNonFinite: return "non-finite";
     case DropReason::kBadValue: return "bad value";
     case DropReason::kStale: return "stale";
+    case DropReason::kForeign: return "foreign";
+    case DropReason::kBadTag: return "bad tag";
+    case DropReason::kBadSession: return "bad session";
+    case DropReason::kUnbound: return "unbound";
     case DropReason::kCount: break;
   }
   return "unknown";
 }
 
-std::size_t seal(Bytes out, std::uint8_t kind, std::uint8_t version, std::size_t size) {
+void putHeader(Bytes out, std::uint8_t kind, std::uint8_t version, std::size_t size) {
   assert(out.size() >= size && size >= kHeaderSize + kChecksumSize && size <= 0xFFFF);
   putU16(out, 0, kMagic);
   putU8(out, 2, version);
   putU8(out, 3, kind);
   putU16(out, 4, static_cast<std::uint16_t>(size));
+}
+
+std::size_t seal(Bytes out, std::uint8_t kind, std::uint8_t version, std::size_t size) {
+  putHeader(out, kind, version, size);
   putU32(out, size - kChecksumSize, crc32(out.first(size - kChecksumSize)));
   return size;
 }

@@ -32,6 +32,10 @@ enum class DropReason : std::uint8_t {
   kNonFinite,
   kBadValue,
   kStale,
+  kForeign,     ///< from an address or port other than the configured peer's (§4.7)
+  kBadTag,      ///< an authentication tag that does not verify (§4.7)
+  kBadSession,  ///< from a retired session, or meant for another (§4.7)
+  kUnbound,     ///< from a session not bound (yet): the handshake's candidate (§4.7)
   kCount,
 };
 const char* toString(DropReason reason);
@@ -46,6 +50,9 @@ struct FrameSpec {
   std::size_t size = 0;
   std::optional<std::uint8_t> version;
 };
+
+/// Writes the header (magic, version, kind, length) of a message of size bytes.
+void putHeader(Bytes out, std::uint8_t kind, std::uint8_t version, std::size_t size);
 
 /// Writes the header and the checksum around a payload already in place at [6, size − 4);
 /// out.size() ≥ size is the caller's contract (asserted). Returns size.

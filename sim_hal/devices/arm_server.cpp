@@ -27,6 +27,10 @@ void validate(const ArmServerSettings& s) {
     throw std::invalid_argument("arm server setting lost_command_limit = " + std::to_string(s.lost_command_limit) +
                                 " cycles is outside [2, 1000]");
   }
+  if (s.connect_cycles < 10 || s.connect_cycles > 60000) {
+    throw std::invalid_argument("arm server setting connect_cycles = " + std::to_string(s.connect_cycles) +
+                                " cycles is outside [10, 60000]");
+  }
   for (std::size_t i = 0; i < s.tau_max.size(); ++i) {
     if (!(s.tau_max[i] > 0.0) || !std::isfinite(s.tau_max[i])) {
       throw std::invalid_argument("arm server setting tau_max[" + std::to_string(i) + "] must be a positive N·m");
@@ -71,6 +75,7 @@ void ArmServer::serviceTcp() {
     if (!client_.valid()) {
       client_ = std::move(incoming);
       tcp_filled_ = 0;
+      cycles_unconnected_ = 0;
       continue;
     }
     std::array<std::uint8_t, aw::kConnectReplySize> buffer{};
@@ -79,6 +84,12 @@ void ArmServer::serviceTcp() {
     ++counters_.rejected_connections;
   }
   if (!client_.valid()) return;
+  // A client that never says Connect would hold the arm for good: it has connect_cycles to.
+  if (!streaming_ && ++cycles_unconnected_ > settings_.connect_cycles) {
+    ++counters_.connect_timeouts;
+    dropClient();
+    return;
+  }
   const long n = ::recv(client_.get(), tcp_buffer_.data() + tcp_filled_, tcp_buffer_.size() - tcp_filled_, MSG_DONTWAIT);
   if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) {
     dropClient();
@@ -108,6 +119,9 @@ void ArmServer::serviceTcp() {
     }
     if (tcp_filled_ < size) return;
     handleTcpMessage(pending.first(size));
+    // A message that closed the connection (bad checksum, port 0, a failed reply) emptied the
+    // buffer with it: nothing is left to consume.
+    if (!client_.valid()) return;
     std::memmove(tcp_buffer_.data(), tcp_buffer_.data() + size, tcp_filled_ - size);
     tcp_filled_ -= size;
   }
@@ -171,8 +185,14 @@ void ArmServer::handleTcpMessage(ConstBytes message) {
 void ArmServer::receiveCommands() {
   fresh_ = false;
   for (int i = 0; i < kMaxCommandsPerCycle; ++i) {
-    const long n = teleloco::net::receiveDatagram(udp_.get(), udp_buffer_);
+    sockaddr_in from{};
+    const long n = teleloco::net::receiveDatagram(udp_.get(), udp_buffer_, &from);
     if (n < 0) return;  // none pending (or an error: the cycle goes on without)
+    // Commands come from where the states go (the client's announced port), from no one else.
+    if (!streaming_ || !teleloco::net::sameEndpoint(from, state_destination_)) {
+      counters_.dropped.count(DropReason::kForeign);
+      continue;
+    }
     const std::size_t size = static_cast<std::size_t>(n);  // cut to the buffer (net::receiveDatagram)
     aw::CommandMessage command;
     const DropReason reason = aw::decode(ConstBytes(udp_buffer_).first(size), command);

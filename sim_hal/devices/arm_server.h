@@ -27,6 +27,7 @@ struct ArmServerSettings {
   std::uint16_t port = teleloco::armwire::kDefaultPort;  ///< TCP; 0: ephemeral (see tcpPort())
   std::uint16_t udp_port = 0;                  ///< commands; 0: ephemeral
   int lost_command_limit = 20;                 ///< cycles without a fresh command → reflex
+  int connect_cycles = 2000;                   ///< a TCP client without a Connect this many cycles is closed
   hal::JointArray tau_max{87, 87, 87, 87, 12, 12, 12};           ///< [N·m]
 };
 
@@ -44,6 +45,7 @@ struct ArmServerCounters {
   std::uint64_t clipped = 0;              ///< commands clipped to τmax
   teleloco::armwire::DropCounters dropped{};  ///< commands and TCP messages dropped, by reason
   std::uint64_t rejected_connections = 0; ///< busy or wrong version
+  std::uint64_t connect_timeouts = 0;     ///< clients closed for sending no Connect in connect_cycles
 };
 
 class ArmServer {
@@ -91,6 +93,7 @@ class ArmServer {
 
   std::array<std::uint8_t, 64> tcp_buffer_{};
   std::size_t tcp_filled_ = 0;
+  int cycles_unconnected_ = 0;  ///< since the client was accepted, while it has sent no Connect
   std::array<std::uint8_t, teleloco::armwire::kMaxMessageSize + 1> udp_buffer_{};
 
   teleloco::armwire::ArmMode mode_ = teleloco::armwire::ArmMode::kIdle;

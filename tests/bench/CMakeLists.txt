@@ -9,6 +9,10 @@ if(NOT CMAKE_CROSSCOMPILING)
                         benchmark::benchmark teleloco_flags)
 endif()
 
+# The link's datagram: the codec with its authentication tag, and the tag alone.
+add_executable(bench_link bench_link.cpp)
+target_link_libraries(bench_link PRIVATE teleloco_wire PkgConfig::SODIUM benchmark::benchmark teleloco_flags)
+
 add_executable(bench_hqp bench_hqp.cpp)
 target_link_libraries(bench_hqp PRIVATE teleloco_hqp_scenarios teleloco_source_dir benchmark::benchmark
                       teleloco_flags)

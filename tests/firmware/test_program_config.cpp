@@ -179,7 +179,7 @@ void expectDefaults(const hal::EvdevInputSettings& in) {
 }
 
 TEST(ProgramConfig, TheRobotTemplateLoadsWithTheDefaults) {
-  const RobotConfig c = loadRobotConfig(kTemplates + "/robot.yaml");
+  const RobotConfig c = parseRobotConfig(templateText("robot.yaml"), kTemplates + "/robot.yaml", kTemplates);
   const RobotConfig d;
   EXPECT_EQ(c.arm.address, "172.16.0.2");
   expectDefaults(c.arm);
@@ -233,7 +233,7 @@ TEST(ProgramConfig, TheRobotTemplateLoadsWithTheDefaults) {
 }
 
 TEST(ProgramConfig, TheStationTemplateLoadsWithTheDefaults) {
-  const StationConfig c = loadStationConfig(kTemplates + "/station.yaml");
+  const StationConfig c = parseStationConfig(templateText("station.yaml"), kTemplates + "/station.yaml", kTemplates);
   const StationConfig d;
   EXPECT_EQ(c.control.interface, exec::OperatorInterface::kArm);
   EXPECT_EQ(c.leader.address, "172.16.1.2");

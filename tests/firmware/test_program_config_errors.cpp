@@ -83,6 +83,10 @@ TEST(ProgramConfig, BadRobotInputsAreNamed) {
       {"arm:\n  address: 127.0.0.1\n", "arm:\n", "robot.yaml: arm.address: missing"},
       {"  peer_address: 127.0.0.1\n", "", "robot.yaml: link.peer_address: missing"},
       {"  peer_port: 47220\n", "", "robot.yaml: link.peer_port: missing"},
+      {"  key_file: link.key                # written by toolchain/hil-run.sh (teleloco keygen) if missing\n", "",
+       "robot.yaml: link.key_file: missing"},
+      {"key_file: link.key", "key_file: no-such.key", "robot.yaml: link.key_file: 'no-such.key' does not exist"},
+      {"key_file: link.key", "key_file: robot.yaml", "lets its group or others in (chmod 600 it)"},
       // paths
       {"urdf: ../../models/panda/panda.urdf", "urdf: ../../models/panda/nothing.urdf",
        "robot.yaml: model.urdf: '../../models/panda/nothing.urdf' does not exist (looked for " + kSource +

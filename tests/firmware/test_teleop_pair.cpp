@@ -513,6 +513,73 @@ TEST_F(TeleopPairTest, AStationWithoutKeysStartsInItsInitialModeAndTheHandleDriv
   EXPECT_EQ(robot_->faultsSeen(), 0u);
 }
 
+// The engage flag never overrides a lost link (issue 22, §3): with every status lost from the
+// start (an engagement the robot can never confirm), the engagement lapses after T2, the station
+// shows the link lost, and the robot stops following; the leader moved meanwhile moves nothing.
+// The robot never moves while the station shows neither live nor engaging (one tick's latency).
+TEST_F(TeleopPairTest, StatusesLostAfterAnEngageStopTheRobotAndTheLeaderMovesNothing) {
+  with_keys_ = false;
+  station_settings_.initial_mode = ControlMode::kManipulation;
+  make(OperatorInterface::kArm);
+  link_->statuses().dropNext(1'000'000);
+  int disagreements = 0, moving_ticks = 0;
+  bool station_live_before = false;
+  for (int k = 0; k < 300; ++k) {
+    tick();
+    if (robot_->moving()) ++moving_ticks;
+    // The robot reads the station's view one tick late (the link's latency).
+    if (k > 0 && robot_->moving() && !station_live_before && !station_->engagePending()) ++disagreements;
+    station_live_before = station_->operatorState() == hal::LinkState::kLive || station_->engagePending();
+  }
+  EXPECT_NE(station_->operatorState(), hal::LinkState::kLive);
+  EXPECT_FALSE(station_->engagePending()) << "the flag outlived the statuses";
+  EXPECT_FALSE(robot_->moving());
+  EXPECT_EQ(disagreements, 0);
+  EXPECT_LE(moving_ticks, 202) << "the robot followed an engagement past T2 without a status";
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLost);
+  const Vec3 held = robot_->tipReference().pose.p;
+  VecN q = kQ0;
+  q(0) += 0.1;  // the operator turns the leader's base joint: 5 cm and more at the tip
+  setArm(leader_, q);
+  run(300);
+  EXPECT_LE((robot_->tipReference().pose.p - held).norm(), 1e-3) << "the tip reference moved";
+}
+
+// Motion interrupted within an epoch does not resume in it (issue 22, §3): the operator's offset
+// went on meanwhile, and resuming would step the reference by it. Only a re-engage (a new epoch)
+// moves again, and it anchors at the tip: the reference continuous to 1 mm.
+TEST_F(TeleopPairTest, AnInterruptedEpochResumesOnlyWithAReEngageAndWithoutAStep) {
+  make(OperatorInterface::kArm);
+  keys_.state.stamp = clock_.now();
+  pressKey(hal::kKeyManipulation);
+  run(200);
+  ASSERT_TRUE(robot_->moving());
+  // 30 ms of statuses lost: the station holds (past T1) and so does the robot, one tick later.
+  link_->statuses().dropNext(30);
+  run(40);
+  EXPECT_FALSE(robot_->moving());
+  const Vec3 held = robot_->tipReference().pose.p;
+  VecN q = kQ0;
+  q(0) += 0.05;  // the operator moves meanwhile
+  setArm(leader_, q);
+  run(300);
+  EXPECT_FALSE(robot_->moving()) << "the interrupted epoch resumed";
+  EXPECT_LE((robot_->tipReference().pose.p - held).norm(), 1e-9);
+  const std::uint32_t epoch = station_->epoch();
+  double largest_step = 0.0;
+  Vec3 previous = robot_->tipReference().pose.p;
+  keys_.state.held = std::uint8_t(1u << hal::kKeyEngage);
+  keys_.state.stamp = clock_.now();
+  for (int k = 0; k < 200; ++k) {
+    tick();
+    largest_step = std::max(largest_step, (robot_->tipReference().pose.p - previous).norm());
+    previous = robot_->tipReference().pose.p;
+  }
+  EXPECT_TRUE(robot_->moving());
+  EXPECT_EQ(robot_->anchoredEpoch(), epoch + 1);
+  EXPECT_LE(largest_step, 1e-3) << "the re-engage stepped the tip reference";
+}
+
 TEST_F(TeleopPairTest, TicksOfBothSidesAllocateNothing) {
   for (OperatorInterface interface : {OperatorInterface::kMouse, OperatorInterface::kArm}) {
     keys_.state.stamp = mouse_.state.stamp = clock_.now();

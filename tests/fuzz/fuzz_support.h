@@ -155,9 +155,11 @@ struct Datagram {
 /// this tick, bits 2–3: a pause before the tick), a size (two bytes, little-endian, at most the
 /// buffer's 512: an arm state is 259) and that many bytes. The CRC
 /// fix-up writes the CRC-32 of a framed message (docs/protocols.md §1.1) over its last four
-/// bytes, so that mutations reach the header's and the values' checks.
+/// bytes, so that mutations reach the header's and the values' checks; on the link, whose
+/// datagrams are authenticated, the rig makes it its own peer's instead (LinkRig::seal).
 struct Record {
   Datagram datagram;
+  bool fix = false;
   bool send = true;
   int pause_ms = 0;  ///< 0, 1, 30 or 300: inside T1, past T1, past T2
 };
@@ -173,7 +175,8 @@ inline Record readRecord(Input& in) {
   const std::span<const std::uint8_t> body = in.bytes(std::min<std::size_t>(in.u16(), r.datagram.bytes.size()));
   std::copy(body.begin(), body.end(), r.datagram.bytes.begin());
   r.datagram.size = body.size();
-  if ((control & 1u) != 0) fixCrc(r.datagram);
+  r.fix = (control & 1u) != 0;
+  if (r.fix) fixCrc(r.datagram);
   r.send = (control & 2u) == 0;
   static constexpr std::array<int, 4> kPauses{0, 1, 30, 300};
   r.pause_ms = kPauses[(control >> 2) & 3u];
@@ -280,6 +283,7 @@ inline void awaitDatagram(int fd) {
 #include "hal/linux/udp_link.h"
 #include "sim_hal/devices/loopback_link.h"
 #include "tests/firmware/fake_devices.h"
+#include "tests/support/link_peer.h"
 #include "tests/support/panda.h"
 
 namespace teleloco::fuzz {
@@ -331,8 +335,48 @@ inline hal::UdpLinkSettings loopbackLink(const char* name, std::uint16_t peer_po
   s.local_address = "127.0.0.1";
   s.peer_address = "127.0.0.1";
   s.peer_port = peer_port;
+  s.key = test::testLinkKey();
   return s;
 }
+
+/// A rig's far end of the link (test::LinkPeer on a UdpPeer): hears every datagram the rig's end
+/// sends (each must be one it accepts), and makes a fuzzer's datagram of its kind its own — its
+/// session, naming and echoing what it heard (so it binds, §4.7), tagged and sealed — leaving the
+/// fuzzer the id, the times and the payload.
+template <class Heard>
+class LinkRigPeer {
+ public:
+  std::uint16_t port() const { return socket_.port(); }
+  void send(std::span<const std::uint8_t> bytes, std::uint16_t to_port) const { socket_.send(bytes, to_port); }
+  template <class Message>
+  void sendMessage(Message m, std::uint16_t to_port, hal::Nanoseconds now) {
+    const std::uint64_t id = m.stamps.id;
+    m.stamps = peer_.next(now);
+    m.stamps.id = id;
+    std::array<std::uint8_t, linkwire::kMaxMessageSize> bytes{};
+    send(std::span<const std::uint8_t>(bytes.data(), peer_.encode(m, bytes)), to_port);
+  }
+  void hearAll(hal::Nanoseconds now, const char* what) {
+    socket_.drain([&](std::span<const std::uint8_t> bytes) {
+      Heard heard;
+      FUZZ_CHECK(peer_.hear(bytes, heard, now) == wire::DropReason::kNone, what);
+    });
+  }
+  void seal(Datagram& d, linkwire::Kind kind, std::size_t size, hal::Nanoseconds now) {
+    if (d.size != size) return;
+    const linkwire::Stamps s = peer_.next(now);
+    wire::putU64(d.bytes, 6, s.sender_session);
+    wire::putU64(d.bytes, 14, s.receiver_session);
+    wire::putU64(d.bytes, 38, s.echo);
+    wire::putI64(d.bytes, 46, s.echo_sent);
+    (void)linkwire::seal(std::span<std::uint8_t>(d.bytes.data(), d.size), kind, peer_.key());
+  }
+  const linkwire::Key& key() const { return peer_.key(); }
+
+ private:
+  UdpPeer socket_;
+  test::LinkPeer peer_;
+};
 
 /// The robot (RobotSystem) over a fake follower arm and base and the real UDP link, the harness
 /// its station. Each tick's outputs are checked: follower torque within ±τmax, wheel speeds
@@ -364,14 +408,16 @@ class RobotRig {
   void sendCommand(std::uint64_t id) {
     linkwire::CommandMessage m;
     m.stamps.id = id;
-    m.stamps.sent = clock_.now();
     m.payload.control_mode = 1;
     m.payload.flags = hal::kLinkFlagEngage;
     m.payload.epoch = 1;
     m.payload.offset_position = {0.01, 0.0, -0.01};
-    std::array<std::uint8_t, linkwire::kCommandSize> bytes{};
-    send(std::span<const std::uint8_t>(bytes.data(), linkwire::encode(m, bytes)));
+    station_.sendMessage(m, link_.localPort(), clock_.now());
+    pending_ = true;
   }
+  /// A fuzzer's datagram made the station's own (LinkRigPeer::seal).
+  void seal(Datagram& d) { station_.seal(d, linkwire::Kind::kCommand, linkwire::kCommandSize, clock_.now()); }
+  const linkwire::Key& key() const { return station_.key(); }
 
   /// One tick after pause_ms more of silence, its outputs checked.
   void tick(int pause_ms = 0) {
@@ -401,18 +447,14 @@ class RobotRig {
       FUZZ_CHECK(std::isfinite(w) && std::abs(w) <= settings_.base_limits.wheel_speed_max * (1 + 1e-9),
                  "wheel speeds finite, within the base's limit");
     }
-    station_.drain([](std::span<const std::uint8_t> bytes) {
-      linkwire::StatusMessage status;
-      FUZZ_CHECK(linkwire::decode(bytes, status) == wire::DropReason::kNone,
-                 "every status the robot sends is one the station accepts");
-    });
+    station_.hearAll(clock_.now(), "every status the robot sends is one the station accepts");
   }
 
   exec::RobotSettings settings_;
   test::FakeClock clock_;
   test::FakeArm follower_;
   test::FakeBase base_;
-  UdpPeer station_;
+  LinkRigPeer<linkwire::StatusMessage> station_;
   hal::UdpRobotLink link_;
   exec::RobotSystem robot_;
   exec::Executive<exec::RobotSystem, exec::RobotSystem::kTasks> executive_;
@@ -448,12 +490,14 @@ class StationRig {
   void sendStatus(std::uint64_t id) {
     linkwire::StatusMessage m;
     m.stamps.id = id;
-    m.stamps.sent = clock_.now();
     m.payload.epoch = station_.epoch();
     m.payload.robot_state = hal::LinkState::kLive;
-    std::array<std::uint8_t, linkwire::kStatusSize> bytes{};
-    send(std::span<const std::uint8_t>(bytes.data(), linkwire::encode(m, bytes)));
+    robot_.sendMessage(m, link_.localPort(), clock_.now());
+    pending_ = true;
   }
+  /// A fuzzer's datagram made the robot's own (LinkRigPeer::seal).
+  void seal(Datagram& d) { robot_.seal(d, linkwire::Kind::kStatus, linkwire::kStatusSize, clock_.now()); }
+  const linkwire::Key& key() const { return robot_.key(); }
 
   /// One tick after pause_ms more of silence, its outputs checked.
   void tick(int pause_ms = 0) {
@@ -487,18 +531,14 @@ class StationRig {
       FUZZ_CHECK(std::abs(c.base_twist[i]) <= mapping.base_max(Eigen::Index(i)) * (1 + 1e-9),
                  "the base twist within the mouse mapping's maximum");
     }
-    robot_.drain([](std::span<const std::uint8_t> bytes) {
-      linkwire::CommandMessage command;
-      FUZZ_CHECK(linkwire::decode(bytes, command) == wire::DropReason::kNone,
-                 "every command the station sends is one the robot accepts");
-    });
+    robot_.hearAll(clock_.now(), "every command the station sends is one the robot accepts");
   }
 
   test::FakeClock clock_;
   test::FakeMouse mouse_;
   test::FakeKeyboard keys_;
   test::FakeArm leader_;
-  UdpPeer robot_;
+  LinkRigPeer<linkwire::CommandMessage> robot_;
   hal::UdpStationLink link_;
   exec::StationSystem station_;
   exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive_{
@@ -512,12 +552,14 @@ class StationRig {
 /// exactly one drop, under the decoder's reason (a message the decoder accepts may still be
 /// stale: an id not newer than the last).
 template <class Rig>
-void feedLink(Rig& rig, const Record& record) {
+void feedLink(Rig& rig, Record record) {
+  if (record.fix) rig.seal(record.datagram);
   const std::span<const std::uint8_t> bytes = record.datagram.view();
   typename Rig::Received message;
+  const linkwire::Key& key = rig.key();
   const wire::DropReason reason = checkDecoder(
-      bytes, message, [](auto in, auto& out) { return linkwire::decode(in, out); },
-      [](const auto& m, auto out) { return linkwire::encode(m, out); });
+      bytes, message, [&](auto in, auto& out) { return linkwire::decode(in, key, out); },
+      [&](const auto& m, auto out) { return linkwire::encode(m, key, out); });
   if (reason == wire::DropReason::kNone) {
     FUZZ_CHECK(linkwire::check(message.payload) == wire::DropReason::kNone, "an accepted payload passes check()");
   }
@@ -535,8 +577,11 @@ void feedLink(Rig& rig, const Record& record) {
   if (reason != wire::DropReason::kNone) {
     FUZZ_CHECK(after.dropped[reason] == before.dropped[reason] + 1, "the transport's reason is the decoder's");
   } else if (received == 0) {
-    FUZZ_CHECK(after.dropped[wire::DropReason::kStale] == before.dropped[wire::DropReason::kStale] + 1,
-               "a well-formed message is dropped only as stale");
+    // An authentic, well-formed message is dropped only by the session's rules (§4.7).
+    const auto more = [&](wire::DropReason r) { return after.dropped[r] == before.dropped[r] + 1; };
+    FUZZ_CHECK(more(wire::DropReason::kStale) || more(wire::DropReason::kUnbound) ||
+                   more(wire::DropReason::kBadSession),
+               "a well-formed message is dropped only as stale, unbound or of a bad session");
   }
 }
 

@@ -19,6 +19,7 @@
 #include "hal/linux/evdev_events.h"
 #include "hal/linux/link_wire.h"
 #include "hal/linux/udp_can_wire.h"
+#include "tests/support/link_peer.h"
 
 namespace {
 
@@ -121,12 +122,15 @@ void armSeeds(const Writer& w) {
 }
 
 void linkSeeds(const Writer& w) {
-  auto encode = [](const auto& m, wire::Bytes out) { return linkwire::encode(m, out); };
+  // The rigs make each record their own peer's (its session, echo and tag: fuzz_support.h's
+  // LinkRigPeer::seal); these carry the test key's tags and a session of their own.
+  auto encode = [](const auto& m, wire::Bytes out) { return linkwire::encode(m, test::testLinkKey(), out); };
+  constexpr std::uint64_t kSession = 0x5EED;
   // Station → robot: manipulation, engaged, moving; then locomotion driving the base.
   Bytes commands;
   for (std::uint64_t id = 1; id <= 4; ++id) {
     linkwire::CommandMessage m;
-    m.stamps = {id, static_cast<hal::Nanoseconds>(id) * 1'000'000, id - 1, 0, 0};
+    m.stamps = {kSession, 0, id, static_cast<hal::Nanoseconds>(id) * 1'000'000, id - 1, 0, 0};
     m.payload.control_mode = 1;
     m.payload.flags = hal::kLinkFlagEngage;
     m.payload.epoch = 1;
@@ -138,7 +142,7 @@ void linkSeeds(const Writer& w) {
   Bytes locomotion;
   for (std::uint64_t id = 1; id <= 3; ++id) {
     linkwire::CommandMessage m;
-    m.stamps = {id, static_cast<hal::Nanoseconds>(id) * 1'000'000, 0, 0, 0};
+    m.stamps = {kSession, 0, id, static_cast<hal::Nanoseconds>(id) * 1'000'000, 0, 0, 0};
     m.payload.control_mode = 0;
     m.payload.flags = hal::kLinkFlagEngage;
     m.payload.base_twist = {0.1, -0.05, 0.2};
@@ -150,7 +154,7 @@ void linkSeeds(const Writer& w) {
   Bytes statuses;
   for (std::uint64_t id = 1; id <= 4; ++id) {
     linkwire::StatusMessage m;
-    m.stamps = {id, static_cast<hal::Nanoseconds>(id) * 1'000'000, id, 0, 200'000};
+    m.stamps = {kSession, 0, id, static_cast<hal::Nanoseconds>(id) * 1'000'000, id, 0, 200'000};
     m.payload.tip_position = {0.45, 0.0, 0.5};
     m.payload.tip_quaternion = {0.0, 1.0, 0.0, 0.0};
     m.payload.control_mode = 1;

@@ -36,7 +36,7 @@ set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "file:///usr/share/doc/teleloco/README.md")
 if(CMAKE_CROSSCOMPILING)
   set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
   set(CPACK_DEBIAN_PACKAGE_DEPENDS
-      "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1, liburdfdom-model3.0, libconsole-bridge1.0, libtinyxml2.6.2v5, libevdev2, libyaml-cpp0.7")
+      "libc6 (>= 2.36), libstdc++6 (>= 12), libgcc-s1, liburdfdom-model3.0, libconsole-bridge1.0, libtinyxml2.6.2v5, libevdev2, libyaml-cpp0.7, libsodium23")
 else()
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 endif()

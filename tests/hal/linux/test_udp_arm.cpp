@@ -181,11 +181,15 @@ TEST(UdpArm, AReleaseHandsTheArmToItsOwnHolding) {
   ASSERT_EQ(a.arm.deactivate(), Status::kOk) << a.arm.error();
 }
 
+// The malformed states come from where the arm's do: through the relay, whose arm-side socket
+// forwards whatever it is sent (a state from anywhere else is foreign: the next test).
 TEST(UdpArm, MalformedStatesAreCountedByReasonAndNeverApplied) {
-  ActiveArm a;
+  ArmRigOptions options;
+  options.relay = true;
+  ActiveArm a(options);
   a.client.run(50);
   net::FileDescriptor attacker = net::openUdp(net::endpoint("127.0.0.1", 0));
-  const sockaddr_in target = net::endpoint("127.0.0.1", a.arm.localUdpPort());
+  const sockaddr_in target = net::endpoint("127.0.0.1", a.rig.relay()->portB());
   auto poisoned = [&] {  // would jump far ahead and move the arm, were it applied
     aw::StateMessage m = a.arm.armState();
     m.id += 100000;
@@ -205,9 +209,9 @@ TEST(UdpArm, MalformedStatesAreCountedByReasonAndNeverApplied) {
   { auto b = poisoned(); b.resize(100); cases.push_back({aw::DropReason::kShort, b}); }
   { auto b = poisoned(); b.push_back(0); cases.push_back({aw::DropReason::kLong, b}); }
   // Longer than the client's buffer: it arrives truncated, and is judged as the decoder judges
-  // any frame — its header first, then its length.
-  { auto b = poisoned(); b.resize(2000, 0x54); cases.push_back({aw::DropReason::kLong, b}); }
-  { std::vector<std::uint8_t> b(2000, 0x54); cases.push_back({aw::DropReason::kBadMagic, b}); }
+  // any frame — its header first, then its length (1400 bytes: the relay carries up to 1500).
+  { auto b = poisoned(); b.resize(1400, 0x54); cases.push_back({aw::DropReason::kLong, b}); }
+  { std::vector<std::uint8_t> b(1400, 0x54); cases.push_back({aw::DropReason::kBadMagic, b}); }
   { auto b = poisoned(); b[2] = 2; reseal(b); cases.push_back({aw::DropReason::kBadVersion, b}); }
   { auto b = poisoned(); b[100] ^= 0xFF; cases.push_back({aw::DropReason::kBadChecksum, b}); }
   { auto b = poisoned(); wire::putF64(b, 22, std::numeric_limits<double>::quiet_NaN()); reseal(b);
@@ -230,11 +234,49 @@ TEST(UdpArm, MalformedStatesAreCountedByReasonAndNeverApplied) {
   EXPECT_EQ(a.arm.counters().link_lost, 0u);
 }
 
-TEST(UdpArm, MalformedCommandsAreCountedByTheArmAndNeverApplied) {
+// A well-formed state with a far-ahead id from another socket than the arm's: foreign, never taken
+// (it would make every real state stale), whatever it holds; and so for the arm, a command from
+// another socket than the client's.
+TEST(UdpArm, StatesAndCommandsFromAnotherSocketAreForeign) {
   ActiveArm a;
   a.client.run(50);
   net::FileDescriptor attacker = net::openUdp(net::endpoint("127.0.0.1", 0));
-  const sockaddr_in target = net::endpoint("127.0.0.1", a.rig.server().udpPort());
+  aw::StateMessage forged = a.arm.armState();
+  forged.id += 1u << 30;
+  forged.q.fill(9.0);
+  std::vector<std::uint8_t> b(aw::kStateSize);
+  (void)aw::encode(forged, b);
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_EQ(net::sendDatagram(attacker.get(), b, net::endpoint("127.0.0.1", a.arm.localUdpPort())), 0);
+  }
+  aw::CommandMessage poison{a.arm.armState().id, {}, 0};
+  poison.tau.fill(80.0);
+  std::vector<std::uint8_t> c(aw::kCommandSize);
+  (void)aw::encode(poison, c);
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_EQ(net::sendDatagram(attacker.get(), c, net::endpoint("127.0.0.1", a.rig.server().udpPort())), 0);
+  }
+  const ClientRun run = a.client.run(100, [&](const hal::ArmState& state) {
+    EXPECT_NE(state.q[0], 9.0) << "a forged state was applied";
+    return true;
+  });
+  a.rig.stopServer();
+  EXPECT_EQ(a.arm.counters().dropped[aw::DropReason::kForeign], 10u);
+  EXPECT_LT(a.arm.armState().id, 1u << 30) << "the forged id was taken";
+  EXPECT_EQ(a.arm.counters().link_lost, 0u) << "the real states went on being taken";
+  EXPECT_EQ(a.rig.server().counters().dropped[aw::DropReason::kForeign], 10u);
+  EXPECT_EQ(a.rig.server().counters().clipped, 0u) << "the 80 N·m poison would have been clipped on joints 5–7";
+  EXPECT_EQ(run.fault_ticks, 0);
+}
+
+// The malformed commands reach the arm from where the client's do: through the relay.
+TEST(UdpArm, MalformedCommandsAreCountedByTheArmAndNeverApplied) {
+  ArmRigOptions options;
+  options.relay = true;
+  ActiveArm a(options);
+  a.client.run(50);
+  net::FileDescriptor attacker = net::openUdp(net::endpoint("127.0.0.1", 0));
+  const sockaddr_in target = net::endpoint("127.0.0.1", a.rig.relay()->portA());
   std::vector<std::uint8_t> b(aw::kCommandSize);
   aw::CommandMessage poison{a.arm.armState().id, {}, 0};
   poison.tau.fill(80.0);

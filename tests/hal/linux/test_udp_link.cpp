@@ -19,124 +19,11 @@
 
 #include "hal/linux/realtime_clock.h"
 #include "sim_hal/network/udp_impairment_relay.h"
+#include "tests/hal/linux/udp_link_fixtures.h"
 #include "tests/support/alloc_guard.h"
 
 namespace teleloco::test {
 namespace {
-
-using hal::Nanoseconds;
-using hal::Status;
-using wire::DropReason;
-
-constexpr Nanoseconds kPatience = 2 * hal::kSecond;  // bound of every wait for a datagram
-constexpr Nanoseconds kUs = 1000;
-
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
-/// A clock that moves only when the test moves it.
-class ManualClock final : public hal::Clock {
- public:
-  Nanoseconds now() const override { return now_; }
-  void sleepUntil(Nanoseconds t) override { if (t > now_) now_ = t; }
-  void advance(Nanoseconds dt) { now_ += dt; }
-  Nanoseconds now_ = 0;
-};
-
-hal::UdpLinkSettings loopbackSettings(const char* name) {
-  hal::UdpLinkSettings s;
-  s.name = name;
-  s.local_address = "127.0.0.1";
-  s.peer_address = "127.0.0.1";
-  return s;
-}
-
-hal::LinkCommand command(std::uint32_t epoch) {
-  hal::LinkCommand c;
-  c.control_mode = 1;
-  c.interface = hal::LinkInterface::kArm;
-  c.epoch = epoch;
-  c.offset_position = {0.001 * epoch, 0.0, -0.5};
-  c.offset_quaternion = {0.0, 0.0, 0.0, 1.0};
-  c.twist[5] = 0.25;
-  c.base_twist = {0.1, 0.0, 0.0};
-  return c;
-}
-
-hal::LinkStatus status(std::uint32_t epoch) {
-  hal::LinkStatus s;
-  s.tip_position = {0.5, 0.0, 0.002 * epoch};
-  s.tip_quaternion = {0.0, 1.0, 0.0, 0.0};
-  s.epoch = epoch;
-  s.faults = 4;
-  s.hqp_status = 1;
-  s.robot_state = hal::LinkState::kHolding;
-  return s;
-}
-
-/// A raw UDP socket on 127.0.0.1 that crafts datagrams for one end and reads what it sends.
-class RawPeer {
- public:
-  RawPeer() : fd_(net::openUdp(net::endpoint("127.0.0.1", 0))) {}
-  std::uint16_t port() const { return net::localPort(fd_.get()); }
-
-  void sendBytes(std::uint16_t to, wire::ConstBytes bytes) const {
-    ASSERT_EQ(net::sendDatagram(fd_.get(), bytes, net::endpoint("127.0.0.1", to)), 0);
-  }
-  template <class Message>
-  void send(std::uint16_t to, const Message& message) const {
-    std::array<std::uint8_t, linkwire::kMaxMessageSize> buffer{};
-    sendBytes(to, wire::ConstBytes(buffer).first(linkwire::encode(message, buffer)));
-  }
-  /// A Status with this id (its payload's epoch too), stamped as given.
-  void sendStatus(std::uint16_t to, std::uint64_t id, linkwire::Stamps stamps = {}) const {
-    stamps.id = id;
-    send(to, linkwire::StatusMessage{stamps, status(static_cast<std::uint32_t>(id))});
-  }
-  /// The next Command sent to this peer, within kPatience.
-  bool receiveCommand(linkwire::CommandMessage& out) const {
-    if (!net::waitReadable(fd_.get(), kPatience)) return false;
-    std::array<std::uint8_t, linkwire::kMaxMessageSize + 1> buffer{};
-    const long n = net::receiveDatagram(fd_.get(), buffer);
-    return n > 0 && linkwire::decode(wire::ConstBytes(buffer).first(std::size_t(n)), out) == DropReason::kNone;
-  }
-
- private:
-  net::FileDescriptor fd_;
-};
-
-/// A station end whose peer is a RawPeer.
-struct StationAndRawRobot {
-  explicit StationAndRawRobot(hal::UdpLinkSettings settings = loopbackSettings("station link"))
-      : station(settings, clock) {
-    EXPECT_EQ(station.configure(), Status::kOk) << station.error();
-    station.setPeerPort(robot.port());
-    EXPECT_EQ(station.activate(), Status::kOk) << station.error();
-  }
-  /// Waits until the first datagram sent to the station is there, and a little more so that a
-  /// burst sent before has all arrived.
-  void settle() const {
-    ASSERT_TRUE(station.waitReadable(kPatience));
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  ManualClock clock;
-  RawPeer robot;
-  hal::UdpStationLink station;
-};
-
-/// Both ends on one manual clock, each the other's peer.
-struct LinkPair {
-  LinkPair() : station(loopbackSettings("station link"), clock), robot(loopbackSettings("robot link"), clock) {
-    EXPECT_EQ(station.configure(), Status::kOk) << station.error();
-    EXPECT_EQ(robot.configure(), Status::kOk) << robot.error();
-    station.setPeerPort(robot.localPort());
-    robot.setPeerPort(station.localPort());
-    EXPECT_EQ(station.activate(), Status::kOk) << station.error();
-    EXPECT_EQ(robot.activate(), Status::kOk) << robot.error();
-  }
-  ManualClock clock;
-  hal::UdpStationLink station;
-  hal::UdpRobotLink robot;
-};
 
 TEST(UdpLink, SettingsAreValidatedWithNameAndRange) {
   ManualClock clock;
@@ -213,14 +100,14 @@ TEST(UdpLink, TheEndsExchangeAtOneKilohertzWithExactStampsAndRoundTrip) {
   EXPECT_EQ(robot.round_trip, hal::toSeconds(400 * kUs));
   EXPECT_EQ(station.success_rate, 1.0f);
   EXPECT_EQ(robot.success_rate, 1.0f);
-  EXPECT_EQ(station.received, std::uint64_t(kTicks));
-  EXPECT_EQ(robot.received, std::uint64_t(kTicks));
+  EXPECT_EQ(station.received, std::uint64_t(kTicks) + LinkPair::kHandshakeStatuses);
+  EXPECT_EQ(robot.received, std::uint64_t(kTicks) + LinkPair::kHandshakeCommands - 1);
   EXPECT_EQ(station.dropped, 0u);
-  EXPECT_EQ(robot.dropped, 0u);
-  EXPECT_EQ(p.station.counters().round_trip_samples, std::uint64_t(kTicks));
-  EXPECT_EQ(p.robot.counters().round_trip_samples, std::uint64_t(kTicks - 1))
-      << "the first command echoes nothing";
-  EXPECT_EQ(p.station.counters().sent, std::uint64_t(kTicks));
+  EXPECT_EQ(robot.dropped, 1u) << "the handshake's first command";
+  EXPECT_EQ(p.robot.counters().dropped[DropReason::kUnbound], 1u);
+  EXPECT_EQ(p.station.counters().round_trip_samples, std::uint64_t(kTicks) + LinkPair::kHandshakeStatuses);
+  EXPECT_EQ(p.robot.counters().round_trip_samples, std::uint64_t(kTicks) + 1) << "the handshake's second command";
+  EXPECT_EQ(p.station.counters().sent, std::uint64_t(kTicks) + LinkPair::kHandshakeCommands);
 
   // Nothing new: no message, and the window counts the empty period.
   hal::LinkStatus s;
@@ -240,7 +127,7 @@ TEST(UdpLink, SendStampsIdTimeAndTheEchoOfTheNewestReceived) {
   EXPECT_EQ(sent.stamps.hold, 0);
   EXPECT_EQ(sent.payload.epoch, 1u);
 
-  r.robot.sendStatus(r.station.localPort(), 40, {0, 123'456'789, 1, 5 * hal::kMillisecond, 0});
+  r.robot.sendStatus(r.station.localPort(), 40, {0, 0, 0, 123'456'789, 1, 5 * hal::kMillisecond, 0});
   r.settle();
   r.clock.now_ = 7 * hal::kMillisecond;
   hal::LinkStatus in;
@@ -254,13 +141,22 @@ TEST(UdpLink, SendStampsIdTimeAndTheEchoOfTheNewestReceived) {
   EXPECT_EQ(sent.stamps.echo_sent, 123'456'789) << "the robot's own send time, copied back";
   EXPECT_EQ(sent.stamps.hold, 250 * kUs);
 
-  // Ids keep counting across a re-activation, so the robot never takes them for stale ones.
+  EXPECT_EQ(sent.stamps.sender_session, r.station.session());
+  EXPECT_EQ(sent.stamps.receiver_session, r.robot.peer.session()) << "the robot's status bound it";
+
+  // Ids keep counting across a re-activation, and the binding is kept, so the robot never takes
+  // them for stale ones and nothing of the robot's from before is taken again.
   ASSERT_EQ(r.station.deactivate(), Status::kOk);
   ASSERT_EQ(r.station.activate(), Status::kOk);
   ASSERT_EQ(r.station.send(command(3)), Status::kOk);
   ASSERT_TRUE(r.robot.receiveCommand(sent));
   EXPECT_EQ(sent.stamps.id, 3u);
-  EXPECT_EQ(sent.stamps.echo, 0u) << "what came before the activation is forgotten";
+  EXPECT_EQ(sent.stamps.receiver_session, r.robot.peer.session());
+  EXPECT_EQ(sent.stamps.echo, 40u) << "the bound session's newest, kept";
+  r.robot.sendStatus(r.station.localPort(), 40);
+  r.settle();
+  EXPECT_EQ(r.station.receive(in), Status::kError) << "a status from before the activation, again";
+  EXPECT_EQ(r.station.counters().dropped[DropReason::kStale], 1u);
 }
 
 TEST(UdpLink, RoundTripIsTheEchoMinusTheHoldSmoothedOverAHundredMilliseconds) {
@@ -270,7 +166,9 @@ TEST(UdpLink, RoundTripIsTheEchoMinusTheHoldSmoothedOverAHundredMilliseconds) {
   // Command 1 sent at 10 ms; its echo arrives at 15 ms, held 2 ms by the robot: 3 ms.
   r.clock.now_ = 10 * hal::kMillisecond;
   ASSERT_EQ(r.station.send(command(1)), Status::kOk);
-  r.robot.sendStatus(port, 1, {0, 999, 1, 10 * hal::kMillisecond, 2 * hal::kMillisecond});
+  linkwire::CommandMessage heard;
+  ASSERT_TRUE(r.robot.receiveCommand(heard));  // the robot learns the station's session
+  r.robot.sendStatus(port, 1, {0, 0, 0, 999, 1, 10 * hal::kMillisecond, 2 * hal::kMillisecond});
   r.settle();
   r.clock.now_ = 15 * hal::kMillisecond;
   ASSERT_EQ(r.station.receive(in), Status::kOk);
@@ -280,7 +178,7 @@ TEST(UdpLink, RoundTripIsTheEchoMinusTheHoldSmoothedOverAHundredMilliseconds) {
   // first, through a first-order filter of 100 ms.
   r.clock.now_ = 16 * hal::kMillisecond;
   ASSERT_EQ(r.station.send(command(2)), Status::kOk);
-  r.robot.sendStatus(port, 2, {0, 999, 2, 16 * hal::kMillisecond, hal::kMillisecond});
+  r.robot.sendStatus(port, 2, {0, 0, 0, 999, 2, 16 * hal::kMillisecond, hal::kMillisecond});
   r.settle();
   r.clock.now_ = 25 * hal::kMillisecond;
   ASSERT_EQ(r.station.receive(in), Status::kOk);
@@ -289,11 +187,11 @@ TEST(UdpLink, RoundTripIsTheEchoMinusTheHoldSmoothedOverAHundredMilliseconds) {
   EXPECT_EQ(r.station.counters().round_trip_samples, 2u);
 
   // An echo of nothing this end sent (id 9) or none at all (0) gives no sample.
-  r.robot.sendStatus(port, 3, {0, 999, 9, 0, 0});
+  r.robot.sendStatus(port, 3, {0, 0, 0, 999, 9, 0, 0});
   r.settle();
   r.clock.now_ = 26 * hal::kMillisecond;
   ASSERT_EQ(r.station.receive(in), Status::kOk);
-  r.robot.sendStatus(port, 4, {0, 999, 0, 0, 0});
+  r.robot.sendStatus(port, 4, {0, 0, 0, 999, 0, 0, 0});
   r.settle();
   ASSERT_EQ(r.station.receive(in), Status::kOk);
   EXPECT_EQ(r.station.counters().round_trip_samples, 2u);
@@ -302,6 +200,7 @@ TEST(UdpLink, RoundTripIsTheEchoMinusTheHoldSmoothedOverAHundredMilliseconds) {
 
 TEST(UdpLink, TheNewestWinsOverReorderingAndDuplicates) {
   StationAndRawRobot r;
+  r.bind();
   const std::uint16_t port = r.station.localPort();
   hal::LinkStatus in;
   // One burst: 5, then an older one, a duplicate, another older one.
@@ -326,13 +225,13 @@ TEST(UdpLink, TheNewestWinsOverReorderingAndDuplicates) {
   EXPECT_EQ(r.station.quality().received, 3u) << "5, 6 and 8";
   EXPECT_EQ(r.station.quality().dropped, 5u);
 
-  // Across the wrap-around of the peer's counter, after a re-activation (which forgets 8).
+  // Across the wrap-around of the peer's counter, in steps of less than half its range.
   const std::uint64_t max = std::numeric_limits<std::uint64_t>::max();
-  ASSERT_EQ(r.station.deactivate(), Status::kOk);
-  ASSERT_EQ(r.station.activate(), Status::kOk);
-  r.robot.sendStatus(port, max - 1);
-  r.settle();
-  ASSERT_EQ(r.station.receive(in), Status::kOk);
+  for (const std::uint64_t id : {std::uint64_t{1} << 62, std::uint64_t{1} << 63, 3 * (std::uint64_t{1} << 62), max - 1}) {
+    r.robot.sendStatus(port, id);
+    r.settle();
+    ASSERT_EQ(r.station.receive(in), Status::kOk) << id;
+  }
   for (const std::uint64_t id : {max, std::uint64_t{1}, max - 2}) r.robot.sendStatus(port, id);
   r.settle();
   ASSERT_EQ(r.station.receive(in), Status::kOk);
@@ -342,46 +241,54 @@ TEST(UdpLink, TheNewestWinsOverReorderingAndDuplicates) {
 
 TEST(UdpLink, MalformedDatagramsAreCountedByReasonAndNeverReturned) {
   StationAndRawRobot r;
+  r.bind();
   const std::uint16_t port = r.station.localPort();
   std::array<std::uint8_t, 2000> bytes{};
   const wire::Bytes b(bytes);
-  const auto valid = [&](std::uint64_t id) {
-    return linkwire::encode(linkwire::StatusMessage{{id, 0, 0, 0, 0}, status(std::uint32_t(id))}, b);
+  // A status in the robot's session (authentic, so each check below is the one that fails).
+  const auto valid = [&](std::uint64_t id, const hal::LinkStatus& payload) {
+    linkwire::Stamps stamps = r.robot.peer.next(0);
+    stamps.id = id;
+    return r.robot.peer.encode(linkwire::StatusMessage{stamps, payload}, b);
   };
-  const auto reseal = [&](std::size_t size) {
+  const auto reseal = [&](std::size_t size) {  // the CRC only: the frame's checks come first
     wire::putU32(b, size - 4, wire::crc32(wire::ConstBytes(bytes).first(size - 4)));
   };
-  std::size_t n = valid(1);
+  std::size_t n = valid(1, status(1));
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(10));  // short: a whole header, no more
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n + 1));  // long
   r.robot.sendBytes(port, wire::ConstBytes(bytes));               // 2000 bytes: truncated, long
   bytes[0] = 0x00;
   reseal(n);
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad magic
-  n = valid(1);
-  bytes[2] = 7;
+  n = valid(1, status(1));
+  bytes[2] = 1;
   reseal(n);
-  r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad version
-  n = linkwire::encode(linkwire::CommandMessage{{1, 0, 0, 0, 0}, command(1)}, b);
+  r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad version: version 1 is gone
+  n = r.robot.peer.encode(linkwire::CommandMessage{r.robot.peer.next(0), command(1)}, b);
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // a Command: bad kind
-  n = valid(1);
+  n = valid(1, status(1));
   bytes[4] = 0x8F;
   reseal(n);
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad length
-  n = valid(1);
+  n = valid(1, status(1));
   bytes[50] ^= 0x40;
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad checksum
-  n = valid(1);
-  wire::putF64(b, 46, std::numeric_limits<double>::quiet_NaN());
+  n = valid(1, status(1));
+  bytes[66] ^= 0x40;
   reseal(n);
+  r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad tag: a byte changed, the CRC made good
+  hal::LinkStatus bad = status(1);
+  bad.tip_position[0] = std::numeric_limits<double>::quiet_NaN();
+  n = valid(1, bad);
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // non-finite
-  n = valid(1);
-  bytes[113] = 9;
-  reseal(n);
+  bad = status(1);
+  bad.robot_state = static_cast<hal::LinkState>(9);
+  n = valid(1, bad);
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad value: link state
-  n = valid(1);
-  wire::putF64(b, 70, 0.5);
-  reseal(n);
+  bad = status(1);
+  bad.tip_quaternion = {0.5, 1.0, 0.0, 0.0};
+  n = valid(1, bad);
   r.robot.sendBytes(port, wire::ConstBytes(bytes).first(n));  // bad value: quaternion
   r.settle();
 
@@ -397,11 +304,13 @@ TEST(UdpLink, MalformedDatagramsAreCountedByReasonAndNeverReturned) {
   EXPECT_EQ(d[DropReason::kBadKind], 1u);
   EXPECT_EQ(d[DropReason::kBadLength], 1u);
   EXPECT_EQ(d[DropReason::kBadChecksum], 1u);
+  EXPECT_EQ(d[DropReason::kBadTag], 1u);
   EXPECT_EQ(d[DropReason::kNonFinite], 1u);
   EXPECT_EQ(d[DropReason::kBadValue], 2u);
-  EXPECT_EQ(r.station.quality().dropped, 11u);
+  EXPECT_EQ(r.station.quality().dropped, 12u);
   EXPECT_EQ(r.station.quality().received, 0u);
   EXPECT_EQ(r.station.quality().success_rate, 0.0f);
+  EXPECT_EQ(r.station.boundSession(), 0u) << "nothing malformed binds";
 
   r.robot.sendStatus(port, 1);
   r.settle();
@@ -413,6 +322,7 @@ TEST(UdpLink, AReceiveDrainsAtMostMaxDrainDatagrams) {
   hal::UdpLinkSettings s = loopbackSettings("station link");
   s.max_drain = 4;
   StationAndRawRobot r(s);
+  r.bind();
   for (std::uint64_t id = 1; id <= 10; ++id) r.robot.sendStatus(r.station.localPort(), id);
   r.settle();
   hal::LinkStatus in;
@@ -442,7 +352,7 @@ TEST(UdpLink, SuccessRateReadsTheLoss) {
   }
   EXPECT_FLOAT_EQ(p.station.quality().success_rate, 0.95f);
   EXPECT_EQ(p.robot.quality().success_rate, 1.0f);
-  EXPECT_EQ(p.station.quality().received, 285u);
+  EXPECT_EQ(p.station.quality().received, 285u + LinkPair::kHandshakeStatuses);
   EXPECT_EQ(p.station.quality().dropped, 0u) << "a lost message is a gap, not a drop";
 }
 
@@ -455,7 +365,7 @@ TEST(UdpLink, AnInvalidPayloadIsRefusedNotSent) {
   c.base_twist[0] = std::numeric_limits<double>::infinity();
   EXPECT_EQ(p.station.send(c), Status::kError);
   EXPECT_EQ(p.station.counters().refused, 2u);
-  EXPECT_EQ(p.station.counters().sent, 0u);
+  EXPECT_EQ(p.station.counters().sent, LinkPair::kHandshakeCommands);
   EXPECT_FALSE(p.robot.waitReadable(50 * hal::kMillisecond)) << "something was sent";
   ASSERT_EQ(p.station.send(command(2)), Status::kOk);
   ASSERT_TRUE(p.robot.waitReadable(kPatience));
@@ -492,6 +402,7 @@ TEST(UdpLink, SendAndReceiveAllocateNothing) {
 struct RelayRun {
   hal::LinkQuality station;
   hal::LinkQuality robot;
+  std::uint64_t station_unbound = 0, robot_unbound = 0;
   std::uint64_t stalls = 0;  ///< relay passes or test ticks the host delayed by over 15 ms
 };
 
@@ -534,6 +445,8 @@ RelayRun runThroughRelay(Nanoseconds delay, int ticks) {
   relay.stop();
   run.station = station.quality();
   run.robot = robot.quality();
+  run.station_unbound = station.counters().dropped[DropReason::kUnbound];
+  run.robot_unbound = robot.counters().dropped[DropReason::kUnbound];
   run.stalls += relay.stalls();
   return run;
 }
@@ -558,8 +471,10 @@ TEST(UdpLink, RoundTripThroughADelayingRelayApproachesTwiceTheDelay) {
     EXPECT_LE(run.robot.round_trip, high);
     EXPECT_GT(run.station.received, 700u);
     EXPECT_GT(run.robot.received, 700u);
-    EXPECT_EQ(run.station.dropped, 0u);
-    EXPECT_EQ(run.robot.dropped, 0u);
+    // The handshake's first datagrams, before either end heard the other (§4.7), and nothing else.
+    EXPECT_EQ(run.station.dropped, run.station_unbound);
+    EXPECT_EQ(run.robot.dropped, run.robot_unbound);
+    EXPECT_LE(run.station_unbound + run.robot_unbound, 200u) << "a handshake longer than five round trips";
     return;
   }
   GTEST_SKIP() << "three runs stalled by the host: nothing to measure";

@@ -23,6 +23,7 @@ link:
   local_port: 47220
   peer_address: 127.0.0.1
   peer_port: 47210
+  key_file: link.key                # written by toolchain/hil-run.sh (teleloco keygen) if missing
   hold_ms: 20
   lost_ms: 200
 control:
