@@ -299,6 +299,10 @@ Status UdpArm::read(ArmState& state) {
 
 Status UdpArm::write(const ArmCommand& command) {
   if (!lifecycle_.active()) return Status::kError;
+  // The state is answered once an answer was attempted, sent or not: a send that fails (ENOBUFS,
+  // ENETUNREACH) or a torque refused must not leave it unanswered, or waitForState would return
+  // at once, every time, and the loop spin.
+  last_answered_ = command.sequence;
   armwire::CommandMessage message;
   message.echo = command.sequence;
   message.flags = command.release ? armwire::kFlagFinished : 0;
@@ -315,7 +319,6 @@ Status UdpArm::write(const ArmCommand& command) {
     return Status::kOk;  // a full queue is a lost datagram: the link quality shows it
   }
   ++counters_.commands_sent;
-  last_answered_ = message.echo;
   return Status::kOk;
 }
 

@@ -20,6 +20,11 @@ teleloco_add_test(test_firmware
 teleloco_add_test(test_executive SOURCES test_executive.cpp test_telemetry.cpp test_teleop_pair.cpp test_link_supervisor.cpp
   LIBS teleloco_executive teleloco_sim_devices teleloco_hal_linux teleloco_urdf THREADED)
 
+# The loop paced by the arm, against the arm emulator in real time (junk, duplicates, a closed
+# port): alone, on the host (qemu-user does not keep 1 kHz).
+teleloco_add_test(test_arm_paced_loop SOURCES test_arm_paced_loop.cpp LIBS teleloco_arm_rig
+  PROPERTIES RUN_SERIAL TRUE LABELS host-only THREADED)
+
 # `teleloco sim` end to end, in-process (determinism, allocation, the paper's comparisons). On the
 # host only (host-only): 20 minutes of simulation under qemu; the aarch64 build's own check is
 # tests/cross (the controller's numbers and the same seed's metrics, to 1e-9).

@@ -40,7 +40,7 @@ ArmRig::ArmRig(const Model& model, const ArmRigOptions& options)
 }
 
 ArmRig::~ArmRig() {
-  stopServer();
+  stopServer();  // (closeServer() may have gone before)
   if (relay_) relay_->stop();
 }
 
@@ -65,6 +65,11 @@ void ArmRig::connectRelay(const hal::UdpArm& arm) {
 void ArmRig::stopServer() {
   stop_ = true;
   if (thread_.joinable()) thread_.join();
+}
+
+void ArmRig::closeServer() {
+  stopServer();
+  server_.reset();
 }
 
 void ArmRig::serve() {

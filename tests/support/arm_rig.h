@@ -57,6 +57,8 @@ class ArmRig {
 
   /// Stops the server thread; afterwards server() may be read from this thread.
   void stopServer();
+  /// Stops it and closes its sockets, as an arm that powered off. server() is gone afterwards.
+  void closeServer();
   const sim::ArmServer& server() const { return *server_; }
   const ArmServerView& view() const { return view_; }
   sim::UdpImpairmentRelay* relay() { return relay_.get(); }

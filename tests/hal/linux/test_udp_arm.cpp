@@ -311,6 +311,51 @@ TEST(UdpArm, ReadAndWriteAllocateNothing) {
   EXPECT_GT(a.arm.counters().commands_sent, 1900u);
 }
 
+// The arm emulator on hostile TCP input (issue 22, §6): a Connect with a bad checksum, a Connect
+// naming UDP port 0 and a Request with a bad checksum each close the connection, counted by
+// reason — they used to crash it (the buffer was emptied under the loop that consumed it) — and
+// a connection that never says Connect is closed after connect_cycles, so it cannot hold the arm.
+TEST(ArmServer, HostileTcpInputClosesTheConnectionAndNeverCrashes) {
+  HeldPlant plant;
+  sim::ArmServerSettings settings;
+  settings.port = 0;
+  settings.connect_cycles = 50;
+  sim::ArmServer server(settings, plant);
+  std::array<std::uint8_t, aw::kMaxMessageSize> buffer{};
+  const auto connectAndSend = [&](const std::vector<std::uint8_t>& bytes) {
+    net::FileDescriptor tcp = net::connectTcp(net::endpoint("127.0.0.1", server.tcpPort()), hal::kSecond);
+    net::writeAll(tcp.get(), bytes, hal::kSecond, "test");
+    for (int i = 0; i < 200; ++i) {  // bounded: the server reads what arrived, then closes
+      server.applyCommands();
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    EXPECT_FALSE(server.connected());
+    std::array<std::uint8_t, 64> rest{};
+    return ::recv(tcp.get(), rest.data(), rest.size(), MSG_DONTWAIT);  // 0: the server closed it
+  };
+  const auto encoded = [&](auto message) {
+    const std::size_t n = aw::encode(message, buffer);
+    return std::vector<std::uint8_t>(buffer.begin(), buffer.begin() + std::ptrdiff_t(n));
+  };
+  std::vector<std::uint8_t> connect = encoded(aw::ConnectMessage{aw::kVersion, 47999});
+  connect[7] ^= 0x01;  // the checksum no longer matches
+  EXPECT_EQ(connectAndSend(connect), 0);
+  EXPECT_EQ(server.counters().dropped[aw::DropReason::kBadChecksum], 1u);
+  EXPECT_EQ(connectAndSend(encoded(aw::ConnectMessage{aw::kVersion, 0})), 0);
+  EXPECT_EQ(server.counters().dropped[aw::DropReason::kBadValue], 1u);
+  std::vector<std::uint8_t> both = encoded(aw::ConnectMessage{aw::kVersion, 47999});
+  std::vector<std::uint8_t> request = encoded(aw::RequestMessage{1, aw::RequestKind::kStartTorque});
+  ASSERT_EQ(request.size(), aw::kRequestSize);
+  request.back() ^= 0x01;  // the checksum no longer matches
+  both.insert(both.end(), request.begin(), request.end());
+  EXPECT_EQ(connectAndSend(both), long(aw::kConnectReplySize)) << "the Connect answered, then closed";
+  EXPECT_EQ(server.counters().dropped[aw::DropReason::kBadChecksum], 2u);
+  // A silent connection: closed after connect_cycles; the next controller gets the arm.
+  EXPECT_EQ(connectAndSend({}), 0);
+  EXPECT_EQ(server.counters().connect_timeouts, 1u);
+  EXPECT_EQ(server.mode(), aw::ArmMode::kIdle);
+}
+
 TEST(ArmServer, ACycleAllocatesNothingAndAppliesTheNewestFreshCommand) {
   HeldPlant plant;
   sim::ArmServerSettings settings;
