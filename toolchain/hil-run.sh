@@ -34,6 +34,8 @@
 #                   default 100, then SIGCONT: every device at once, as a hung machine)
 #   HIL_FAULT_AT    wall seconds after the experiment starts (default 10)
 #   HIL_FAULT_FOR   wall seconds the fault lasts and is watched before everything stops (default 10)
+#   HIL_ENGAGE_AFTER  wall seconds after the injection to press the operator's engage (SIGUSR1 to a
+#                   station without keys: recovery without a restart), within HIL_FAULT_FOR
 # With a fault the run ends after HIL_FAULT_FOR; the verdict is then only that the survivors
 # stopped cleanly, and the measurements are left to toolchain/hil/fault_table.py.
 # Create vcan0 once (as root): modprobe vcan; ip link add dev vcan0 type vcan; ip link set up vcan0
@@ -143,7 +145,14 @@ if [ -n "$fault" ]; then
       netem delay "$(python3 -c "print(round(100 / ${HIL_TIME_SCALE:-1}))")ms" || no_netem ;;
     *) echo "hil-run.sh: unknown fault '$fault'" >&2 ;;
   esac
-  sleep "${HIL_FAULT_FOR:-10}"
+  if [ -n "${HIL_ENGAGE_AFTER:-}" ]; then  # the operator's engage, once the cause has cleared
+    sleep "$HIL_ENGAGE_AFTER"
+    echo "hil-run.sh: engaging (SIGUSR1 to the station) at $(date +%s.%N)" >> "$out/world.out"
+    kill -USR1 "$station"
+    sleep "$(awk -v a="${HIL_FAULT_FOR:-10}" -v b="$HIL_ENGAGE_AFTER" 'BEGIN { print (a > b) ? a - b : 0 }')"
+  else
+    sleep "${HIL_FAULT_FOR:-10}"
+  fi
   case $fault in loss30 | delay100) tc qdisc del dev lo root 2> /dev/null || true ;; esac
 else
   # The world writes metrics.json when the experiment ends and then holds the arms: stop the
@@ -193,8 +202,10 @@ def compare(hil, sim):
     if "e_rms" in hil:
         # e_RMS is reported beside the simulation's, not held: over a quarter turn it is dominated
         # by the first second of drawing, and one HIL run gave 3.2 times the simulation's.
-        print(f"hil-run.sh: e_rms {hil['e_rms']:.4f} m, simulation {sim['e_rms']:.4f} m "
-              f"(ratio {hil['e_rms'] / sim['e_rms']:.2f})", file=sys.stderr)
+        # A run shorter than the approach draws nothing: e_rms 0 in both, no ratio to give.
+        ratio = f"{hil['e_rms'] / sim['e_rms']:.2f}" if sim["e_rms"] > 0 else "none: the simulation drew nothing"
+        print(f"hil-run.sh: e_rms {hil['e_rms']:.4f} m, simulation {sim['e_rms']:.4f} m (ratio {ratio})",
+              file=sys.stderr)
         if abs(hil["t_task"] - sim["t_task"]) > 0.4 * sim["t_task"]:
             problems.append(f"T_task {hil['t_task']:.1f} s is not within 40 % of the simulation's {sim['t_task']:.1f} s")
     elif abs(hil["touches"] - sim["touches"]) > 3:

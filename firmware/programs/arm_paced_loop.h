@@ -26,9 +26,11 @@ struct PacedRun {
 
 /// Runs executive.tick() until finished() is true, and gives executive.recordWake() each fresh
 /// state's latency (in program time, as the executive's other times). time_scale: the programs'
-/// common scale (the wait is a real-time poll of 1.5 periods of program time).
-template <class Executive, class Finished>
-PacedRun runPacedByArm(Executive& executive, hal::UdpArm& arm, double time_scale, Finished finished) {
+/// common scale (the wait is a real-time poll of 1.5 periods of program time). between() runs
+/// after each tick, before the wait (the robot's recoveries: slow work, outside the tick).
+template <class Executive, class Finished, class Between>
+PacedRun runPacedByArm(Executive& executive, hal::UdpArm& arm, double time_scale, Finished finished,
+                       Between between) {
   const auto wait = static_cast<hal::Nanoseconds>(std::llround(1.5e6 / time_scale));
   PacedRun run;
   hal::Nanoseconds answered = 0;  // the arrival stamp of the newest state answered
@@ -41,9 +43,15 @@ PacedRun runPacedByArm(Executive& executive, hal::UdpArm& arm, double time_scale
       executive.recordWake(static_cast<hal::Nanoseconds>(std::llround(double(tick_start - arrival) * time_scale)));
       answered = arrival;
     }
+    between();
     if (!arm.waitForState(wait)) ++run.unpaced;
   }
   return run;
+}
+
+template <class Executive, class Finished>
+PacedRun runPacedByArm(Executive& executive, hal::UdpArm& arm, double time_scale, Finished finished) {
+  return runPacedByArm(executive, arm, time_scale, finished, [] {});
 }
 
 }  // namespace teleloco::programs

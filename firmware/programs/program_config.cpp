@@ -13,11 +13,16 @@
 #include "control/interfaces/mouse_mapping.h"
 #include "control/model/kinematics.h"
 #include "control/model/urdf_loader.h"
+#include "firmware/teleop/overrun_watch.h"
 #include "hal/linux/canopen.h"
 #include "hal/linux/link_key.h"
 
 namespace teleloco::programs {
 namespace {
+
+/// control.stale_timeout_ms of the robot and the station: its lower end is the controllers' own
+/// (exec::kMinStaleTimeout), so a value the reader takes is one their constructors take.
+const Range kStaleTimeoutRange = Range::closed(hal::toSeconds(exec::kMinStaleTimeout) * 1e3, 1000);
 
 constexpr double kPi = std::numbers::pi;
 const std::string kAnyAddress = "0.0.0.0";
@@ -355,8 +360,8 @@ RobotConfig parseRobotConfig(const std::string& yaml, const std::string& source,
     start.number("y", k.base_start.y(), Range::closed(-1000, 1000), "m");
     start.number("yaw", k.base_start.z(), Range::closed(-kPi, kPi), "rad");
   }
-  control.milliseconds("stale_timeout_ms", k.stale_timeout, Range::closed(1, 1000));
-  control.integer("overrun_limit", k.overrun_limit, 0, 1000, "ticks");
+  control.milliseconds("stale_timeout_ms", k.stale_timeout, kStaleTimeoutRange);
+  control.integer("overrun_limit", k.overrun_limit, 0, exec::OverrunWatch::kMaxLimit, "ticks");
 
   readRealtime(root, c.realtime);
   readTime(root, c.time);
@@ -426,7 +431,7 @@ StationConfig parseStationConfig(const std::string& yaml, const std::string& sou
   const YamlSection control =
       root.section("control", {"initial_mode", "mouse_axes", "mouse_mapping", "leader_impedance",
                                "leader_torque_rate_max", "handle_planner", "pivot", "alignment", "scale",
-                               "stale_timeout_ms"});
+                               "stale_timeout_ms", "overrun_limit"});
   control.choice("initial_mode", k.initial_mode,
                  {{"locomotion", ControlMode::kLocomotion}, {"manipulation", ControlMode::kManipulation}});
   const YamlSection axes = control.section("mouse_axes", {"full_scale", "dead_band", "window"});
@@ -510,7 +515,8 @@ StationConfig parseStationConfig(const std::string& yaml, const std::string& sou
     if (!(k.alignment.determinant() > 0.0)) r.fail(key, "must be a rotation: its determinant is −1 (a reflection)");
   }
   control.number("scale", k.scale, Range::positive(10), "(follower motion per handle motion)");
-  control.milliseconds("stale_timeout_ms", k.stale_timeout, Range::closed(1, 1000));
+  control.milliseconds("stale_timeout_ms", k.stale_timeout, kStaleTimeoutRange);
+  control.integer("overrun_limit", k.overrun_limit, 0, exec::OverrunWatch::kMaxLimit, "ticks");
 
   readRealtime(root, c.realtime);
   readTime(root, c.time);

@@ -57,8 +57,8 @@ struct StationConfig {
   hal::UdpArmSettings leader;          ///< with interface arm (name "leader arm")
   hal::EvdevMouseSettings mouse;       ///< with interface mouse
   hal::EvdevKeyboardSettings keys;     ///< mode keys and the engage key (both interfaces)
-  /// false (`keys: none`): no keyboard; the station stays in control.initial_mode and cannot
-  /// re-engage after a loss (a machine without input devices, e.g. a CI host).
+  /// false (`keys: none`): no keyboard; the station stays in control.initial_mode and its engage
+  /// key is SIGUSR1 (a machine without input devices, e.g. a CI host; a remote engage button).
   bool keyboard = true;
   hal::UdpLinkSettings link;           ///< the station's end (name "station link")
   hal::RealtimeSettings realtime;      ///< as the robot's

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -33,6 +34,15 @@ struct RobotArguments {
   std::optional<hal::RealtimePolicy> realtime;  ///< overrides the file's realtime.policy
 };
 
+/// The link's drops by reason, by name (docs/protocols.md §1.8, §4.7).
+nlohmann::json droppedByReason(const wire::DropCounters& dropped) {
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t r = 1; r < static_cast<std::size_t>(wire::DropReason::kCount); ++r) {
+    out[wire::toString(static_cast<wire::DropReason>(r))] = dropped.by_reason[r];
+  }
+  return out;
+}
+
 /// The end-of-run summary a HIL script reads (and a person, in the terminal).
 void writeSummary(const std::string& path, const exec::RobotSystem& robot, const exec::LoopTiming& timing,
                   std::uint64_t ticks, std::uint64_t late, const hal::UdpArm& arm, const hal::Cia402Base& base,
@@ -49,6 +59,8 @@ void writeSummary(const std::string& path, const exec::RobotSystem& robot, const
                                   {"arm_longest_gap_s", hal::toSeconds(arm.counters().longest_gap)},
                                   {"base_fault", int(base.fault())},
                                   {"link_received", link.counters().received},
+                                  {"link_dropped", droppedByReason(link.counters().dropped)},
+                                  {"link_bindings", link.counters().bindings},
                                   {"link_round_trip_s", link.quality().round_trip},
                                   {"timing", exec::toJson(timing)}};
   std::ofstream(path) << summary.dump(2) << '\n';
@@ -78,8 +90,26 @@ int runRobotLoop(const RobotArguments& arguments, const programs::RobotConfig& c
   std::cerr << "teleloco robot: bringing up the arm, the base and the link\n";
   robot.start();
   programs::enterRealtimeLoop("robot", config.realtime, realtime);
-  const programs::PacedRun run =
-      programs::runPacedByArm(executive, arm, config.time.time_scale, [&] { return robot.finished(); });
+  // The operator's engage on recoverable faults: the devices recovered between two ticks, each
+  // outcome said by name (what needs a person, why).
+  const auto recover = [&] {
+    if (!robot.recoveryWanted()) return;
+    std::cerr << "teleloco robot: at " << std::fixed << std::setprecision(3) << hal::toSeconds(clock.now())
+              << " s recovering on the operator's engage (faults 0x" << std::hex << robot.faults() << std::dec << ")\n"
+              << std::defaultfloat;
+    const exec::RecoveryReport report = robot.recover(clock.now());
+    if (report.base) std::cerr << "teleloco robot: the base is back (drives reset and enabled)\n";
+    if (report.follower) std::cerr << "teleloco robot: the follower arm is back in torque control, re-taken\n";
+    if (*report.refused != '\0') {
+      std::cerr << "teleloco robot: recovery refused: " << report.refused
+                << (report.needs_person ? " -- it needs a person: refused " + std::to_string(exec::kRecoveryAttempts) +
+                                              " times; the robot stays in its safe state until restarted"
+                                        : std::string())
+                << '\n';
+    }
+  };
+  const programs::PacedRun run = programs::runPacedByArm(executive, arm, config.time.time_scale,
+                                                         [&] { return robot.finished(); }, recover);
   const std::uint64_t ticks = run.ticks;
   robot.stop();  // outputs safe first, then the files
   writer.stop();

@@ -24,6 +24,7 @@
 #include "firmware/programs/program_run.h"
 #include "firmware/programs/stop_signal.h"
 #include "firmware/programs/arm_paced_loop.h"
+#include "firmware/teleop/robot_faults.h"
 #include "firmware/teleop/station_system.h"
 #include "hal/linux/evdev_input.h"
 #include "hal/linux/latest_value.h"
@@ -108,9 +109,12 @@ void showStatus(hal::LatestValue<StationSnapshot>& published, const std::atomic<
         << int(s.robot.control_mode) << ',' << int(s.robot.hqp_status) << ',' << s.quality.round_trip << ','
         << s.quality.success_rate << ',' << hal::toSeconds(s.status_age) << '\n';
     if (terminal && k % 2 == 0) {
-      std::fprintf(stderr, "\r\033[K[station] %-22s epoch %u  robot: %s, %s, faults 0x%x  rtt %.1f ms  link %3.0f %%",
+      std::fprintf(stderr, "\r\033[K[station] %-22s epoch %u  robot: %s, %s, faults 0x%x%s  rtt %.1f ms  link %3.0f %%",
                    stateName(s.state), s.epoch, stateName(s.robot.robot_state),
                    s.robot.control_mode == 1 ? "manipulation" : "locomotion", s.robot.faults,
+                   (s.robot.faults & exec::kFaultNeedsPerson) != 0 ? " NEEDS A PERSON (the robot's output says why)"
+                   : (s.robot.faults & exec::kRecoverableFaults) != 0 ? " (engage to recover)"
+                                                                       : "",
                    1e3 * s.quality.round_trip, 100.0 * double(s.quality.success_rate));
     }
   }
@@ -131,9 +135,12 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
   }
   std::unique_ptr<hal::EvdevKeyboard> keys;
   if (config.keyboard) keys = std::make_unique<hal::EvdevKeyboard>(config.keys, &clock);
+  // Without a keyboard, SIGUSR1 is the engage key (a remote button, a script): no other key.
+  programs::SignalEngageKey signal_engage(clock);
+  hal::Keyboard* keyboard = keys ? static_cast<hal::Keyboard*>(keys.get()) : &signal_engage;
   hal::UdpStationLink link(config.link, clock);
   exec::StationSystem station(model, config.control,
-                              exec::StationDevices{link, keys.get(), mouse.get(), leader.get()});
+                              exec::StationDevices{link, keyboard, mouse.get(), leader.get()});
   exec::Executive<exec::StationSystem, exec::StationSystem::kTasks> executive(
       clock, station, exec::StationSystem::frameTable(), hal::kMillisecond, &hal::monotonicNow);
   programs::StopCondition stop(clock, config.duration);
@@ -158,7 +165,16 @@ int runStationLoop(const StationArguments& arguments, const programs::StationCon
   std::uint64_t late = 0, ticks = 0;
   if (leader) {  // the leader arm paces the loop, as the follower paces the robot's
     const programs::PacedRun run =
-        programs::runPacedByArm(ticker, *leader, config.time.time_scale, [&] { return ticker.finished(); });
+        programs::runPacedByArm(ticker, *leader, config.time.time_scale, [&] { return ticker.finished(); }, [&] {
+          if (!station.recoveryWanted()) return;
+          const char* why = "";
+          std::cerr << "teleloco station: recovering the leader arm on the operator's engage\n";
+          if (station.recover(clock.now(), why)) {
+            std::cerr << "teleloco station: the leader arm is back in torque control\n";
+          } else {
+            std::cerr << "teleloco station: the leader arm would not come back: " << why << '\n';
+          }
+        });
     ticks = run.ticks;
     late = run.unpaced;
   } else {

@@ -28,7 +28,7 @@ void installStopSignals() {
   (void)sigaction(SIGUSR1, &fault, nullptr);
 }
 
-bool takeFaultRequest() {
+bool takeUserSignal() {
   int pending = g_fault_requests.load(std::memory_order_relaxed);
   while (pending > 0 && !g_fault_requests.compare_exchange_weak(pending, pending - 1)) {
   }
@@ -37,6 +37,16 @@ bool takeFaultRequest() {
 
 bool stopRequested() { return g_signal.load(std::memory_order_relaxed) != 0; }
 int stopSignal() { return g_signal.load(std::memory_order_relaxed); }
+
+hal::Status SignalEngageKey::read(hal::KeyState& state) {
+  if (!lifecycle_.active()) return hal::Status::kError;
+  const hal::Nanoseconds now = clock_.now();
+  if (takeUserSignal()) until_ = now + kHeld;
+  state.held = now < until_ ? std::uint8_t(1u << hal::kKeyEngage) : std::uint8_t{0};
+  state.stamp = 0;  // a level, not an input event: no event stamp to judge (read within the tick)
+  state.faults = hal::kFaultNone;
+  return hal::Status::kOk;
+}
 
 StopCondition::StopCondition(const hal::Clock& clock, double duration_seconds)
     : clock_(clock),

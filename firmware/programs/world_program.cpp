@@ -100,6 +100,7 @@ class WorldEvents {
     // (a killed process's socket is closed by its kernel at once) — the arm then holds itself.
     const bool torque = follower.mode() == armwire::ArmMode::kTorque;
     if (follower_torque_ && !torque && follower_released_ < 0) follower_released_ = t;
+    if (follower_released_ >= 0 && torque && follower_back_ < 0) follower_back_ = t;  // recovered
     follower_torque_ = follower_torque_ || torque;
     if (leader && leader_reflex_ < 0 && leader->counters().reflexes > 0) leader_reflex_ = t;
     std::uint64_t timeouts = 0, quick_stops = 0;
@@ -114,13 +115,13 @@ class WorldEvents {
     if (emcy_ >= 0 && wheels_stopped_ < 0 && !turning) wheels_stopped_ = t;
   }
   void emcyRaised(double t) { emcy_ = t; }
-  /// When the follower left torque control after the controller had it [s], or -1: the robot
-  /// gives an arm up only for good (a restart takes it back), so the experiment cannot complete.
-  double followerReleased() const { return follower_released_; }
+  /// Since when the follower has been out of torque control after the controller had it [s], or
+  /// -1: once the robot took it back (a recovery at the operator's engage), -1 again.
+  double followerOutSince() const { return follower_back_ < 0 ? follower_released_ : -1.0; }
   nlohmann::json json() const {
     return {{"last_follower_command", last_follower_command_}, {"last_leader_command", last_leader_command_},
             {"follower_reflex", follower_reflex_},             {"leader_reflex", leader_reflex_},
-            {"follower_released", follower_released_},
+            {"follower_released", follower_released_},         {"follower_back", follower_back_},
             {"drive_heartbeat_timeout", heartbeat_timeout_},    {"drive_quick_stop", quick_stop_},
             {"emcy_raised", emcy_},                             {"wheels_stopped_after_emcy", wheels_stopped_}};
   }
@@ -129,13 +130,15 @@ class WorldEvents {
   std::uint64_t follower_fresh_ = 0, leader_fresh_ = 0;
   double last_follower_command_ = -1, last_leader_command_ = -1, follower_reflex_ = -1, leader_reflex_ = -1;
   double heartbeat_timeout_ = -1, quick_stop_ = -1, emcy_ = -1, wheels_stopped_ = -1, follower_released_ = -1;
+  double follower_back_ = -1;
   bool follower_torque_ = false;
 };
 
-/// How long after its follower arm left torque control the experiment ends [s]: long enough for
-/// the fault table to watch the arm hold itself (2 s) and the drives and the station react; a run
-/// that waited for its time limit instead (60 s and more) would only make a stalled attempt cost.
-constexpr double kGivenUpEnds = 3.0;
+/// How long after its follower arm left torque control, not taken back, the experiment ends [s]:
+/// long enough for the fault table to watch the arm hold itself (2 s), the drives and the station
+/// react, and an operator's engage recover it (HIL_ENGAGE_AFTER); a run that waited for its time
+/// limit instead (60 s and more) would only make a stalled attempt cost.
+constexpr double kGivenUpEnds = 8.0;
 
 /// The EMCY error code the world raises on SIGUSR1: an over-current (CiA 301's 0x2310).
 constexpr std::uint16_t kInjectedEmcy = 0x2310;
@@ -339,7 +342,7 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
       counts.timed_out = true;
       break;
     }
-    if (programs::takeFaultRequest()) {
+    if (programs::takeUserSignal()) {
       drives.raiseFault(0, kInjectedEmcy);  // on the front-left drive
       events.emcyRaised(hal::toSeconds(clock.now()));
       notices.tell({WorldNotice::kEmcyRaised});
@@ -358,7 +361,7 @@ int runWorldLoop(const WorldArguments& arguments, const programs::WorldConfig& c
       counts.longest_round = std::max(counts.longest_round, clock.now() - round_start);
     }
     last_states = states_sent;
-    const double released = events.followerReleased();
+    const double released = events.followerOutSince();
     const bool given_up = released >= 0 && hal::toSeconds(clock.now()) - released >= kGivenUpEnds;
     if (running && !done && (experiment.finished() || given_up)) {
       done = true;

@@ -15,8 +15,6 @@ namespace {
 
 constexpr hal::Nanoseconds kTick = hal::kMillisecond;
 constexpr hal::Nanoseconds kMicro = 1000;
-/// A tick that starts this long after the one before is late (the overrun policy counts it).
-constexpr hal::Nanoseconds kLate = kTick + kTick / 2;
 
 }  // namespace
 
@@ -28,6 +26,7 @@ RobotSystem::RobotSystem(const Model& model, const RobotSettings& settings, cons
       ring_(ring),
       truth_(truth),
       supervisor_(settings.link),
+      overruns_(settings.overrun_limit),
       reference_(settings.reference_bounds),
       follower_(model, settings.stack, settings.impedance),
       base_limiter_(settings.geometry, settings.base_limits) {
@@ -43,9 +42,9 @@ RobotSystem::RobotSystem(const Model& model, const RobotSettings& settings, cons
   if (const char* problem = validate(settings.link); *problem != '\0') {
     throw std::invalid_argument(std::string("link: ") + problem);
   }
-  if (settings.stale_timeout < 2 * kTick) throw std::invalid_argument("stale_timeout must be at least 2 ms");
-  if (settings.overrun_limit < 0 || settings.overrun_limit > 1000) {
-    throw std::invalid_argument("overrun_limit must be in [0, 1000] ticks");
+  if (settings.stale_timeout < kMinStaleTimeout) throw std::invalid_argument("stale_timeout must be at least 2 ms");
+  if (const char* problem = OverrunWatch::validate(settings.overrun_limit); *problem != '\0') {
+    throw std::invalid_argument(problem);
   }
   follower_.setTaskEnabled(TaskKind::kManipulability, settings.manipulability);
   follower_.setTaskEnabled(TaskKind::kDynamicManipulability, settings.manipulability);
@@ -113,13 +112,13 @@ void RobotSystem::readDevices(hal::Nanoseconds now) {
                   finite(follower_state_.dq);
   fault(ok, kFaultFollowerState);
   fault(!follower_released_, kFaultFollowerReleased);
+  fault(!needs_person_, kFaultNeedsPerson);
   // The overrun policy: a tick is late when it starts past 1.5 periods while the arm kept its pace
   // (its state ids, its own milliseconds, advanced by more than one: we missed its cycles). When
   // the arm itself was slow — ids advancing by one, as in an emulated HIL world that falls behind
   // — the loop paced by it is not late; the state watches above judge the arm.
   const bool arm_kept_pace = ok && follower_state_.sequence > previous_sequence + 1;
-  late_in_row_ = elapsed > kLate && arm_kept_pace ? late_in_row_ + 1 : 0;
-  fault(late_in_row_ <= settings_.overrun_limit, kFaultOverrun);
+  fault(overruns_.update(elapsed, arm_kept_pace), kFaultOverrun);
   if (ok) {
     updateModel(model_, follower_data_, toVec(follower_state_.q), toVec(follower_state_.dq),
                 follower_.modelParts());
@@ -143,6 +142,9 @@ void RobotSystem::receiveCommand(hal::Nanoseconds now) {
   // The link's own loss is the supervisor's input, not a reason to stay unhealthy.
   const bool healthy = ((faults_now_ | faults_) & ~kFaultLink) == 0;
   const bool engage = fresh && (command_.flags & hal::kLinkFlagEngage) != 0;
+  // The operator's engage on a robot whose faults a recovery may clear asks for one (between ticks).
+  const std::uint32_t faults = faults_now_ | faults_;
+  if (engage && (faults & kRecoverableFaults) != 0 && !needs_person_) recovery_wanted_ = true;
   hal::LinkState state = supervisor_.update(now, fresh, healthy, engage);
   // Before the first command the robot waits for its station (holding): a state, not a fault.
   fault(!have_command_ || supervisor_.age(now) <= settings_.link.lost, kFaultLink);
@@ -178,6 +180,52 @@ void RobotSystem::receiveCommand(hal::Nanoseconds now) {
   } else {
     reference_.hold();
   }
+}
+
+RecoveryReport RobotSystem::recover(hal::Nanoseconds now) {
+  recovery_wanted_ = false;
+  RecoveryReport report;
+  const auto refused = [&](hal::Device& device, int& refusals) {
+    report.refused = device.error();
+    report.needs_person = ++refusals >= kRecoveryAttempts;
+    needs_person_ = needs_person_ || report.needs_person;
+  };
+  if ((faults_ & kFaultBaseState) != 0) {
+    if (devices_.base.recover() == hal::Status::kOk) {
+      base_refusals_ = 0;
+      base_ok_ = true;
+      faults_ &= ~kFaultBaseState;  // until the next tick judges it again: no second recovery
+      report.base = true;
+    } else {
+      refused(devices_.base, base_refusals_);
+    }
+  }
+  const bool follower_faulted = follower_released_ || (faults_ & kFaultFollowerState) != 0;
+  if (follower_faulted && !needs_person_) {
+    hal::ArmState state;
+    if (devices_.follower.recover() == hal::Status::kOk && devices_.follower.read(state) == hal::Status::kOk &&
+        state.faults == 0 && finite(state.q) && finite(state.dq)) {
+      // Re-taken where it is: the model, the impedance's reference and the torque's rate limit
+      // start from the measured state, the reference from the measured tip.
+      follower_state_ = state;
+      updateModel(model_, follower_data_, toVec(state.q), toVec(state.dq), follower_.modelParts());
+      follower_.reset(follower_data_.q, toVec(state.tau_measured));
+      follower_command_ = {};
+      follower_released_ = false;
+      follower_sequence_.start(state.sequence, now);
+      reference_.anchor(follower_data_.oMtip);
+      follower_refusals_ = 0;
+      faults_ &= ~(kFaultFollowerState | kFaultFollowerReleased);
+      report.follower = true;
+    } else {
+      refused(devices_.follower, follower_refusals_);
+    }
+  }
+  // Whatever came back, the motion before is over: only a new epoch moves (the supervisor is in
+  // its safe state until the faults are gone, then waits for the engage).
+  epoch_spent_ = true;
+  moving_ = false;
+  return report;
 }
 
 void RobotSystem::followerControl(hal::Nanoseconds) {

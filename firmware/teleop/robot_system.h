@@ -21,7 +21,9 @@
 #include "control/model/data.h"
 #include "firmware/executive/frame_table.h"
 #include "firmware/telemetry/csv_log_writer.h"
+#include "firmware/teleop/robot_faults.h"
 #include "firmware/teleop/link_supervisor.h"
+#include "firmware/teleop/overrun_watch.h"
 #include "firmware/teleop/teleop_settings.h"
 #include "firmware/teleop/teleop_util.h"
 #include "hal/arm.h"
@@ -30,18 +32,12 @@
 
 namespace teleloco::exec {
 
-/// The robot supervisor's fault bits, present this tick (they clear when the cause does).
-enum SupervisorFault : std::uint32_t {
-  kFaultFollowerState = 1u << 0,  ///< follower state missing, repeated, stale, faulted or not finite
-  kFaultBaseState = 1u << 1,      ///< base state missing, stale or faulted
-  kFaultLink = 1u << 3,           ///< no fresh command for more than T2
-  kFaultSolver = 1u << 4,         ///< the HQP rejected its problem
-  kFaultTorque = 1u << 5,         ///< a non-finite torque command was caught
-  kFaultWrite = 1u << 6,          ///< a device refused a command
-  kFaultOverrun = 1u << 7,        ///< more late ticks in a row than the overrun limit
-  /// The follower arm was handed to its own holding when its state could not be trusted; it
-  /// stays there until the robot starts again (as the vendor's arm after a communication violation).
-  kFaultFollowerReleased = 1u << 8,
+/// What one recovery did (RobotSystem::recover), for the program's output.
+struct RecoveryReport {
+  bool base = false;           ///< the base was recovered
+  bool follower = false;       ///< the follower arm was recovered and re-taken
+  const char* refused = "";    ///< the error of a device that refused ("" if none did)
+  bool needs_person = false;   ///< that device has now refused kRecoveryAttempts times
 };
 
 struct RobotDevices {
@@ -91,6 +87,16 @@ class RobotSystem {
   void sendStatus(hal::Nanoseconds now);
   void recordTelemetry(hal::Nanoseconds now);
 
+  // --- recovery (between ticks, never in one) ---
+  /// True once the operator engaged while the robot had recoverable faults (and none needs a
+  /// person): the program then calls recover() between two ticks.
+  bool recoveryWanted() const { return recovery_wanted_; }
+  /// Recovers every device whose fault may have cleared — the base first, the follower arm last
+  /// (it wants a command every period from the moment it is back) — and re-takes the follower at
+  /// its measured state, anchored there. Slow and blocking (the devices' own timeouts). After it,
+  /// nothing moves until the operator engages again (a new epoch). now: the program's clock.
+  RecoveryReport recover(hal::Nanoseconds now);
+
   // --- what the executive asks ---
   bool finished() const { return truth_ && truth_->finished(); }
   /// Between ticks: waits for room in the telemetry ring when told to (lockstep simulation, where
@@ -128,17 +134,21 @@ class RobotSystem {
   bool watches_started_ = false;  ///< the sequence watch and the link supervisor, at the first tick
   bool base_ok_ = true;   ///< of the newest base exchange (its own frame)
   hal::Nanoseconds last_tick_ = -1;
-  int late_in_row_ = 0;
   double dt_ = 1e-3;
 
   // The operator's commands.
   LinkSupervisor supervisor_;
+  OverrunWatch overruns_;
   hal::LinkCommand command_{};
   bool have_command_ = false;
   std::uint32_t anchored_epoch_ = 0;
   bool epoch_spent_ = false;  ///< the anchored epoch's motion was interrupted: only a new one moves
   bool moving_ = false;
-  bool follower_released_ = false;  ///< the arm holds itself: no torque is computed or sent again
+  bool follower_released_ = false;  ///< the arm holds itself: no torque is computed until a recovery
+  bool recovery_wanted_ = false;
+  int base_refusals_ = 0;      ///< recoveries refused in a row
+  int follower_refusals_ = 0;
+  bool needs_person_ = false;
   OperatorReference reference_;
 
   // The follower and the base.

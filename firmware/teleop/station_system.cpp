@@ -8,6 +8,7 @@
 #include "control/model/operational_space.h"
 #include "control/model/update.h"
 #include "firmware/teleop/device_bring_up.h"
+#include "firmware/teleop/robot_faults.h"
 #include "firmware/teleop/teleop_util.h"
 
 namespace teleloco::exec {
@@ -33,7 +34,8 @@ StationSystem::StationSystem(const Model& model, const StationSettings& settings
       arm_(settings.leader_impedance, settings.handle_planner, settings.pivot, settings.alignment, settings.scale,
            settings.initial_mode),
       leader_safety_(model.tau_max, settings.leader_torque_rate_max),
-      supervisor_(settings.link) {
+      supervisor_(settings.link),
+      overruns_(settings.overrun_limit) {
   if (const char* problem = validate(settings.mouse_axes); *problem != '\0') {
     throw std::invalid_argument(std::string("mouse axes: ") + problem);
   }
@@ -55,7 +57,10 @@ StationSystem::StationSystem(const Model& model, const StationSettings& settings
   if (!(settings.leader_torque_rate_max > 0.0)) {
     throw std::invalid_argument("leader torque rate limit must be > 0 N·m/s");
   }
-  if (settings.stale_timeout < 2 * kTick) throw std::invalid_argument("stale_timeout must be at least 2 ms");
+  if (settings.stale_timeout < kMinStaleTimeout) throw std::invalid_argument("stale_timeout must be at least 2 ms");
+  if (const char* problem = OverrunWatch::validate(settings.overrun_limit); *problem != '\0') {
+    throw std::invalid_argument(problem);
+  }
 }
 
 void StationSystem::start() {
@@ -76,6 +81,26 @@ void StationSystem::start() {
   last_mouse_stamp_ = last_key_stamp_ = std::numeric_limits<hal::Nanoseconds>::min();
   // The watches start with the first tick (the bring-ups before it take time).
   watches_started_ = false;
+}
+
+bool StationSystem::recover(hal::Nanoseconds now, const char*& why) {
+  recovery_wanted_ = false;
+  why = "";
+  if (!devices_.leader) return true;
+  hal::ArmState state;
+  if (devices_.leader->recover() != hal::Status::kOk || devices_.leader->read(state) != hal::Status::kOk ||
+      state.faults != 0 || !finite(state.q) || !finite(state.dq)) {
+    why = devices_.leader->error();
+    return false;
+  }
+  // Re-taken where the operator holds it: the model, the rate limit from the measured torque.
+  leader_state_ = state;
+  updateModel(model_, leader_data_, toVec(state.q), toVec(state.dq));
+  leader_safety_.reset(toVec(state.tau_measured));
+  leader_sequence_.start(state.sequence, now);
+  faults_ &= ~kStationFaultLeader;
+  engage_after_recovery_until_ = now + settings_.link.lost;
+  return true;
 }
 
 void StationSystem::stop() {
@@ -120,13 +145,21 @@ void StationSystem::readDevices(hal::Nanoseconds now) {
     engage_started_ = now;
     watches_started_ = true;
   }
+  // The overrun policy (the robot's) where a torque loop depends on it: paced by the leader arm, a
+  // tick is late while the arm kept its pace (its state ids advanced by more than one: the loop
+  // missed its cycles). The mouse station's deadline loop has no arm to answer: its lateness is
+  // the executive's timing report, and the robot judges the commands' freshness on its clock.
+  const std::uint64_t previous_sequence = leader_state_.sequence;
   if (devices_.leader) {
     const bool ok = devices_.leader->read(leader_state_) == hal::Status::kOk && leader_state_.faults == 0 &&
                     leader_sequence_.update(leader_state_.sequence, now, settings_.stale_timeout) &&
                     now - leader_state_.stamp <= settings_.stale_timeout && finite(leader_state_.q) &&
                     finite(leader_state_.dq);
     fault(ok, kStationFaultLeader);
+    leader_ok_ = ok;
   }
+  const bool source_kept_pace = devices_.leader && leader_ok_ && leader_state_.sequence > previous_sequence + 1;
+  fault(overruns_.update(elapsed, source_kept_pace), kStationFaultOverrun);
   engage_key_ = false;
   if (devices_.keys) {
     const bool ok = devices_.keys->read(key_state_) == hal::Status::kOk && key_state_.faults == 0 &&
@@ -157,9 +190,13 @@ void StationSystem::mouseInterface(hal::Nanoseconds now) {
 
 void StationSystem::armInterface(hal::Nanoseconds now) {
   if (settings_.interface != OperatorInterface::kArm) return;
-  updateModel(model_, leader_data_, toVec(leader_state_.q), toVec(leader_state_.dq));
-  computeCoriolisMatrix(model_, leader_data_);
-  computeOperationalCoriolis(leader_data_);
+  // The model only from a state that can be trusted: on one that cannot (not finite, stale), the
+  // leader is gravity compensated at its last good pose, not given the last torque again.
+  if (leader_ok_) {
+    updateModel(model_, leader_data_, toVec(leader_state_.q), toVec(leader_state_.dq));
+    computeCoriolisMatrix(model_, leader_data_);
+    computeOperationalCoriolis(leader_data_);
+  }
   const double t = hal::toSeconds(now);
   ModeRequest request;
   const bool use = engaged();
@@ -182,8 +219,11 @@ void StationSystem::exchange(hal::Nanoseconds now) {
   const bool fresh = devices_.link.receive(status_) == hal::Status::kOk;
   have_status_ = have_status_ || fresh;
   const bool confirmed = have_status_ && status_.robot_state == hal::LinkState::kLive && status_.epoch == epoch_;
-  if (confirmed) engage_pending_ = false;
   const hal::LinkState own = supervisor_.update(now, fresh, (faults_now_ | faults_) == 0, confirmed);
+  // The engagement ends when the robot confirms it and the station's own view is live as well, in
+  // one tick: were the flag dropped while the station still showed awaiting, the robot would see
+  // a station that is neither live nor engaging, and stop.
+  if (confirmed && own == hal::LinkState::kLive) engage_pending_ = false;
   // An engagement the robot has not confirmed lapses after T2, or as soon as the station's view
   // of the link is lost: the flag never outlives the statuses, so the robot cannot follow a
   // station that shows the link lost (start-up's engagement counts from the first tick).
@@ -193,9 +233,17 @@ void StationSystem::exchange(hal::Nanoseconds now) {
   // The robot may need re-engaging though the station saw no gap (its own fault, its own gap).
   const bool robot_waits = have_status_ && !engage_pending_ && status_.robot_state != hal::LinkState::kLive;
   operator_state_ = own == hal::LinkState::kLive && robot_waits ? status_.robot_state : own;
+  // The robot waits for an engage, or is in its safe state on faults an engage may recover (it
+  // says which in its fault bits; one that needs a person is not offered).
+  const bool robot_recoverable = (status_.faults & kRecoverableFaults) != 0 && (status_.faults & kFaultNeedsPerson) == 0;
   const bool can_engage = operator_state_ == hal::LinkState::kAwaitingEngage ||
-                          (robot_waits && status_.robot_state == hal::LinkState::kAwaitingEngage);
-  if (engage_key_ && can_engage && !engage_pending_) {
+                          (robot_waits && (status_.robot_state == hal::LinkState::kAwaitingEngage || robot_recoverable));
+  // An engage on a faulted leader asks for its recovery first (between ticks); the same press then
+  // engages the robot once the station may, within T2.
+  if (engage_key_ && devices_.leader && (faults_ & kStationFaultLeader) != 0) recovery_wanted_ = true;
+  const bool recovered_engage = now <= engage_after_recovery_until_;
+  if ((engage_key_ || recovered_engage) && can_engage && !engage_pending_) {
+    engage_after_recovery_until_ = -1;
     restartEpoch();
     engage_pending_ = true;
     engage_started_ = now;

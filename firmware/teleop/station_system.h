@@ -18,6 +18,7 @@
 #include "control/model/data.h"
 #include "firmware/executive/frame_table.h"
 #include "firmware/teleop/link_supervisor.h"
+#include "firmware/teleop/overrun_watch.h"
 #include "firmware/teleop/teleop_settings.h"
 #include "firmware/teleop/teleop_util.h"
 #include "hal/arm.h"
@@ -35,6 +36,7 @@ enum StationFault : std::uint32_t {
   kStationFaultTorque = 1u << 3,   ///< the leader's safety stage caught a non-finite torque
   kStationFaultWrite = 1u << 4,    ///< the leader refused its command
   kStationFaultLink = 1u << 5,     ///< the link refused a command
+  kStationFaultOverrun = 1u << 6,  ///< more late ticks in a row than the overrun limit (OverrunWatch)
 };
 
 struct StationDevices {
@@ -78,6 +80,15 @@ class StationSystem {
   std::uint32_t faultsSeen() const { return faults_seen_; }
   std::uint32_t epoch() const { return epoch_; }
   bool engagePending() const { return engage_pending_; }
+
+  /// True once the operator pressed engage while the leader arm was faulted (its reflex, its state
+  /// lost): the program then calls recover() between two ticks.
+  bool recoveryWanted() const { return recovery_wanted_; }
+  /// Recovers the leader arm (hal::Device::recover: its reflex reset, torque control again) and
+  /// re-takes it at its measured state; the same press then engages the robot as soon as the
+  /// station may (within T2). Slow and blocking: never in a tick. False, with the leader's error
+  /// in `why`, if it would not come back.
+  bool recover(hal::Nanoseconds now, const char*& why);
   const hal::LinkStatus& robotStatus() const { return status_; }
   /// Since the newest status from the robot arrived [ns].
   hal::Nanoseconds statusAge(hal::Nanoseconds now) const { return supervisor_.age(now); }
@@ -121,6 +132,10 @@ class StationSystem {
   std::uint32_t epoch_ = 1;
   bool engage_pending_ = true;   ///< start-up is an engagement: the first epoch carries the flag
   hal::Nanoseconds engage_started_ = 0;  ///< when the pending engagement began (it lapses after T2)
+  OverrunWatch overruns_;
+  bool leader_ok_ = true;  ///< the newest leader state can be trusted (the model is its)
+  bool recovery_wanted_ = false;
+  hal::Nanoseconds engage_after_recovery_until_ = -1;  ///< a recovery's engage, still to be made
   bool engage_key_ = false;      ///< the engage key's rising edge this tick
   hal::LinkState operator_state_ = hal::LinkState::kAwaitingEngage;
 

@@ -36,6 +36,8 @@ struct StationSettings {
   // Supervision.
   LinkTimeouts link{};
   hal::Nanoseconds stale_timeout = 50 * hal::kMillisecond;  ///< older operator input is a fault
+  /// Consecutive late ticks (more than 1.5 periods apart) tolerated; one more is a fault.
+  int overrun_limit = 5;
 };
 
 /// Each tick's time step is the clock's time since the tick before, bounded to [kMinStep,
@@ -44,6 +46,8 @@ struct StationSettings {
 /// never from wake-ups (firmware/programs/arm_paced_loop.h).
 inline constexpr double kMinStep = 0.1e-3;
 inline constexpr double kMaxStep = 5e-3;
+/// The shortest stale timeout of a device's state: two ticks.
+inline constexpr hal::Nanoseconds kMinStaleTimeout = 2 * hal::kMillisecond;
 
 struct RobotSettings {
   StackSettings stack = StackSettings::paperDefaults();

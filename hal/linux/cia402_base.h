@@ -106,7 +106,7 @@ class Cia402Base final : public LifecycleDevice<Base> {
 
   /// After a fault: fault reset (rising edge) and the power state machine again — a deliberate
   /// call, never automatic. kActive on success.
-  Status recover();
+  Status recover() override;
 
   BaseFault fault() const { return fault_; }
   int faultWheel() const { return fault_wheel_; }  ///< −1: the bus

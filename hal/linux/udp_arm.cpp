@@ -192,6 +192,17 @@ Status UdpArm::resetReflex() {
   return Status::kOk;
 }
 
+Status UdpArm::recover() {
+  if (!tcp_.valid()) return fail("recover", "not connected (the arm needs a restart of the program)");
+  drainStates();
+  if (newest_.mode == armwire::ArmMode::kReflex) {
+    if (resetReflex() != Status::kOk) return Status::kError;  // it names what refused
+  }
+  if (lifecycle_.active()) (void)deactivate();  // a released arm is idle: stop is always done
+  if (lifecycle_.state() == DeviceState::kFault) (void)lifecycle_.recover();
+  return activate();
+}
+
 armwire::ReplyStatus UdpArm::request(armwire::RequestKind kind) {
   const std::uint32_t id = next_request_id_++;
   sendTcp(tcp_.get(), armwire::RequestMessage{id, kind}, settings_.request_timeout, "send Request");

@@ -79,6 +79,9 @@ class UdpArm final : public LifecycleDevice<Arm> {
   /// Clears a reflex (a deliberate call, outside the loop); the arm returns to idle and the
   /// device to inactive, ready for activate().
   Status resetReflex();
+  /// The arm back in torque control, as libfranka's automatic error recovery: a reflex reset over
+  /// the protocol if the arm is in one, then torque control again (a released arm, idle, likewise).
+  Status recover() override;
 
   const UdpArmCounters& counters() const { return counters_; }
   /// The port this side's UDP socket is bound to (after configure()).

@@ -17,7 +17,19 @@ class FakeDevice : public hal::LifecycleDevice<Interface> {
   hal::Status activate() override {
     return fail_activate ? hal::Status::kError : hal::LifecycleDevice<Interface>::activate();
   }
+  /// The device's own recovery: refused while refuse_recovery, else its fault (the test's) cleared.
+  hal::Status recover() override {
+    ++recoveries;
+    if (refuse_recovery) return this->fail("recover", "refused (the test's)");
+    clearFault();
+    return hal::LifecycleDevice<Interface>::recover();
+  }
   bool fail_activate = false;
+  bool refuse_recovery = false;
+  int recoveries = 0;
+
+ protected:
+  virtual void clearFault() {}
 };
 
 class FakeClock final : public hal::Clock {
@@ -44,6 +56,7 @@ class FakeArm final : public FakeDevice<hal::Arm> {
     ++writes;
     return hal::Status::kOk;
   }
+  void clearFault() override { state.faults = 0; }
   hal::ArmState state{};
   hal::ArmCommand command{};
   bool frozen = false;  // the state stops updating (a stale driver)
@@ -73,6 +86,7 @@ class FakeBase final : public FakeDevice<hal::Base> {
     ++writes;
     return hal::Status::kOk;
   }
+  void clearFault() override { fault_bits = 0; }
   hal::BaseCommand command{};
   int reads = 0;
   int writes = 0;

@@ -110,6 +110,8 @@ TEST(ProgramConfig, BadRobotInputsAreNamed) {
       {"nodes: [1, 2, 3, 4]", "nodes: [1, 2, 3]", "robot.yaml: base.nodes: expected a list of 4 integers, got 3"},
       {"log: robot.csv", "log: /tmp/robot.csv", "robot.yaml: log: must be relative"},
       {log, control + "  manipulability: yes\n", "robot.yaml: control.manipulability: expected true or false, got 'yes'"},
+      // The reader's range is the controller's own: 1 ms used to pass here and fail later, unnamed.
+      {log, control + "  stale_timeout_ms: 1\n", "robot.yaml: control.stale_timeout_ms: must be in [2, 1000] ms, got 1"},
       // out of range, with the unit
       {"cycle_ms: 5", "cycle_ms: 0.5", "robot.yaml: base.cycle_ms: must be in [1, 100] ms, got 0.5"},
       {"nodes: [1, 2, 3, 4]", "nodes: [1, 2, 3, 128]", "robot.yaml: base.nodes[3]: must be in [1, 127], got 128"},

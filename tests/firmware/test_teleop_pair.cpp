@@ -68,7 +68,17 @@ class TeleopPairTest : public ::testing::Test {
 
   void tick(hal::Nanoseconds step = kMs) {
     station_exec_->tick();
+    if (station_->recoveryWanted()) {  // between ticks, as the station program does
+      const char* why = "";
+      station_recovered_ += station_->recover(clock_.now(), why) ? 1 : 0;
+    }
     robot_exec_->tick();
+    // Between ticks, as the robot program does: a recovery the operator's engage asked for.
+    if (robot_->recoveryWanted()) {
+      last_recovery_ = robot_->recover(clock_.now());
+      clock_.now_ += recovery_time_;  // the devices' own time to come back, nothing ticks meanwhile
+      ++recoveries_;
+    }
     clock_.now_ += step;
     TelemetryRecord r;
     while (ring_->pop(r)) last_record_ = r;
@@ -121,6 +131,10 @@ class TeleopPairTest : public ::testing::Test {
   std::unique_ptr<StationExec> station_exec_;
   std::unique_ptr<RobotExec> robot_exec_;
   TelemetryRecord last_record_{};
+  RecoveryReport last_recovery_{};
+  int recoveries_ = 0;
+  hal::Nanoseconds recovery_time_ = 0;
+  int station_recovered_ = 0;
 };
 
 TEST_F(TeleopPairTest, StartsAnchoredEngagesByItselfAndTheFirstTorqueIsGravity) {
@@ -254,6 +268,106 @@ TEST_F(TeleopPairTest, TheArmsAndTheBasesOwnFaultBitsAreFaults) {
   EXPECT_NE(robot_->faults() & kFaultFollowerReleased, 0u) << "but an arm released stays released";
 }
 
+// Recovery without a restart (issue 22, §4): once the cause has cleared, the operator's engage
+// brings the robot back — the base's drives reset and enabled, the released follower re-taken at
+// its measured state — and a second engage (a new epoch) moves again, without a step.
+TEST_F(TeleopPairTest, AnEngageRecoversTheBaseAndTheReleasedFollowerOnceTheCauseHasCleared) {
+  recovery_time_ = 150 * kMs;  // a base's fault reset and re-enable over CAN takes about that
+  make(OperatorInterface::kMouse);
+  mouse_.state.axes[1] = 350.0;  // drive sideways
+  run(500);
+  ASSERT_TRUE(robot_->moving());
+  follower_.state.faults = hal::kFaultDriveError;  // the arm's reflex
+  base_.fault_bits = hal::kFaultDriveError;        // and an EMCY, latched in the drive
+  const int to_safe = ticksUntil(hal::LinkState::kLost, 10);
+  std::printf("faults: the robot in its safe state after %d ms\n", to_safe);
+  EXPECT_EQ(to_safe, 1);
+  EXPECT_TRUE(follower_.command.release);
+  run(100);  // the faults' causes clear now (the fakes clear them when recovered)
+  EXPECT_NE(robot_->faults() & kFaultFollowerReleased, 0u);
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLost) << "the operator sees the robot's safe state";
+
+  // The engage: a recovery, between two ticks, then live at the flag still held.
+  keys_.state.held = std::uint8_t(1u << hal::kKeyEngage);
+  keys_.state.stamp = clock_.now();
+  const hal::Nanoseconds pressed = clock_.now();
+  hal::Nanoseconds live_at = -1;
+  for (int k = 0; k < 400 && live_at < 0; ++k) {
+    tick();
+    if (robot_->linkState() == hal::LinkState::kLive) live_at = clock_.now();
+  }
+  keys_.state.held = 0;
+  keys_.state.stamp = clock_.now();
+  ASSERT_GE(live_at, 0) << "the robot did not come back";
+  std::printf("recovered: live %.0f ms after the engage key went down (its debounce included)\n",
+              hal::toSeconds(live_at - pressed) * 1e3);
+  EXPECT_EQ(recoveries_, 1);
+  EXPECT_TRUE(last_recovery_.base);
+  EXPECT_TRUE(last_recovery_.follower);
+  EXPECT_EQ(base_.recoveries, 1);
+  EXPECT_EQ(follower_.recoveries, 1);
+  EXPECT_EQ(robot_->faults(), 0u);
+  EXPECT_FALSE(follower_.command.release) << "the follower is re-taken";
+  // The first torque after the re-take starts from the measured one (the rate limit's reach).
+  const Eigen::Map<const VecN> measured(follower_.state.tau_measured.data());
+  EXPECT_LE((followerTau() - measured).cwiseAbs().maxCoeff(), 1000.0 * hal::toSeconds(live_at - pressed) + 1e-9);
+  run(200);
+  EXPECT_TRUE(robot_->moving());
+  EXPECT_GT(std::abs(base_.command.wheel_velocity[0]), 0.1) << "the base drives again";
+}
+
+// The station's side (issue 22, §4): a leader arm in reflex puts the station in its safe state
+// (the leader gravity compensated, the robot held); one engage recovers the leader, re-takes it
+// at its measured state and engages the robot again — no restart.
+TEST_F(TeleopPairTest, OneEngageRecoversTheLeaderArmAndEngagesTheRobotAgain) {
+  make(OperatorInterface::kArm);
+  keys_.state.stamp = clock_.now();
+  pressKey(hal::kKeyManipulation);
+  run(200);
+  ASSERT_TRUE(robot_->moving());
+  leader_.state.faults = hal::kFaultDriveError;  // the leader's reflex
+  run(50);
+  EXPECT_NE(station_->faults() & kStationFaultLeader, 0u);
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLost);
+  EXPECT_FALSE(robot_->moving()) << "the robot follows no faulted station";
+  const std::uint32_t epoch = station_->epoch();
+  keys_.state.held = std::uint8_t(1u << hal::kKeyEngage);
+  keys_.state.stamp = clock_.now();
+  run(150);
+  keys_.state.held = 0;
+  keys_.state.stamp = clock_.now();
+  run(100);
+  EXPECT_EQ(station_recovered_, 1);
+  EXPECT_EQ(leader_.recoveries, 1);
+  EXPECT_EQ(station_->faults(), 0u);
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLive);
+  EXPECT_EQ(station_->epoch(), epoch + 1) << "the same press engaged the robot";
+  EXPECT_TRUE(robot_->moving());
+}
+
+TEST_F(TeleopPairTest, ADeviceThatRefusesItsRecoveryThreeTimesNeedsAPersonAndIsNotTriedAgain) {
+  make(OperatorInterface::kMouse);
+  run(200);
+  base_.fault_bits = hal::kFaultDriveError;
+  base_.refuse_recovery = true;
+  run(50);
+  for (int attempt = 1; attempt <= kRecoveryAttempts + 2; ++attempt) {
+    keys_.state.held = std::uint8_t(1u << hal::kKeyEngage);
+    keys_.state.stamp = clock_.now();
+    run(150);
+    keys_.state.held = 0;
+    keys_.state.stamp = clock_.now();
+    run(150);
+  }
+  EXPECT_EQ(base_.recoveries, kRecoveryAttempts) << "tried again after it needed a person";
+  EXPECT_TRUE(last_recovery_.needs_person);
+  EXPECT_NE(std::string(last_recovery_.refused).find("refused"), std::string::npos) << last_recovery_.refused;
+  EXPECT_NE(robot_->faults() & kFaultNeedsPerson, 0u);
+  EXPECT_NE(station_->robotStatus().faults & kFaultNeedsPerson, 0u) << "the station is told";
+  EXPECT_FALSE(robot_->moving());
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kLost);
+}
+
 // The review found the mouse and key stamps and the leader's sequence unchecked.
 TEST_F(TeleopPairTest, StampsFromTheFutureOrGoingBackAndARepeatedLeaderStateAreFaults) {
   make(OperatorInterface::kMouse);
@@ -283,18 +397,26 @@ TEST_F(TeleopPairTest, StampsFromTheFutureOrGoingBackAndARepeatedLeaderStateAreF
 
 // The review found the leader's safe torque written unguarded: a non-finite leader state made it
 // non-finite.
-TEST_F(TeleopPairTest, ANonFiniteLeaderStateNeverReachesTheLeaderAsANonFiniteTorque) {
+// A non-finite leader state (issue 22, §6): the leader is gravity compensated at its last good
+// pose, as the README says — not held at the last torque — and no torque is ever non-finite.
+TEST_F(TeleopPairTest, ANonFiniteLeaderStateGravityCompensatesTheLeaderAtItsLastGoodPose) {
   make(OperatorInterface::kArm);
+  VecN q = kQ0;
+  q(1) += 0.3;  // away from the pivot: the impedance pulls, so its torque differs from gravity's
+  setArm(leader_, q);
   run(200);
   ASSERT_EQ(station_->faults(), 0u);
-  const VecN before = leaderTau();
+  Data data;
+  forwardKinematics(model_, data, q);
+  computeGravity(model_, data);
+  ASSERT_GT((leaderTau() - data.g).cwiseAbs().maxCoeff(), 1.0) << "the test needs the impedance's pull";
   leader_.state.q[3] = std::nan("");
-  run(50);
+  run(100);  // the rate limit reaches gravity's torque within it (1000 N·m/s)
   const VecN tau = leaderTau();
   EXPECT_TRUE(tau.allFinite());
-  EXPECT_LE((tau - before).cwiseAbs().maxCoeff(), 1e-9) << "the last safe torque is kept";
+  EXPECT_LE((tau - data.g).cwiseAbs().maxCoeff(), 1e-6) << "gravity compensation at the last good pose";
   EXPECT_NE(station_->faults() & kStationFaultLeader, 0u);
-  EXPECT_NE(station_->faultsSeen() & kStationFaultTorque, 0u);
+  EXPECT_EQ(station_->faultsSeen() & kStationFaultTorque, 0u) << "no non-finite torque was even computed";
   EXPECT_FALSE(robot_->moving()) << "the station reports itself not live: the robot holds";
 }
 
@@ -321,6 +443,34 @@ TEST_F(TeleopPairTest, LateTicksBeyondTheOverrunLimitAreTheSafeStateAndRecoverab
   pressKey(hal::kKeyEngage);
   EXPECT_EQ(robot_->linkState(), hal::LinkState::kLive);
   EXPECT_TRUE(robot_->moving());
+}
+
+// The station's overrun policy (issue 22, §6; the robot's, OverrunWatch): paced by its leader arm,
+// more late ticks in a row than overrun_limit — 3 ms apart while the leader streamed on — are a
+// fault: the station's safe state, the robot held; it clears with the next tick on time.
+TEST_F(TeleopPairTest, TheStationsLateTicksBeyondItsOverrunLimitAreItsSafeState) {
+  station_settings_.overrun_limit = 2;
+  make(OperatorInterface::kArm);
+  keys_.state.stamp = clock_.now();
+  run(100);
+  ASSERT_TRUE(robot_->moving());
+  auto lateTicks = [this](int n) {  // n ticks that each start 3 ms after the one before
+    tick(3 * kMs);
+    for (int k = 0; k < n; ++k) {
+      leader_.sequence += 2;
+      follower_.sequence += 2;
+      tick(k + 1 < n ? 3 * kMs : kMs);
+    }
+  };
+  lateTicks(2);
+  EXPECT_EQ(station_->faultsSeen() & kStationFaultOverrun, 0u) << "two late ticks are tolerated";
+  lateTicks(3);
+  EXPECT_NE(station_->faultsSeen() & kStationFaultOverrun, 0u) << "the third in a row is one too many";
+  run(2);  // the link's tick of latency
+  EXPECT_FALSE(robot_->moving());
+  run(50);
+  EXPECT_EQ(station_->faults(), 0u) << "the cause is gone";
+  EXPECT_FALSE(robot_->moving()) << "nothing moves before re-engaging";
 }
 
 // An arm that falls behind its own 1 kHz (an emulated world, docs/hil.md) paces a loop that waits

@@ -53,8 +53,10 @@ endforeach()
 # run it (as root); it skips (77) where it cannot. Not in a sanitizer build: three 1 kHz loops at -O1 under a sanitizer are not the deployed
 # programs' timing.
 if(NOT TELELOCO_INSTRUMENTED)
+  # An attacker namespace on the robot's network sends forged link Commands through the run
+  # (HOST_NETNS_ATTACK=1, tests/hil/link_attacker.py): the run must pass as without them, every one dropped.
   add_test(NAME HostNetnsRun.path-tracking.arm
-           COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco>
+           COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco> HOST_NETNS_ATTACK=1
                    bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-run)
   set_tests_properties(HostNetnsRun.path-tracking.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77
                        LABELS host-only)
@@ -68,4 +70,13 @@ if(NOT TELELOCO_INSTRUMENTED)
                    bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-stall)
   set_tests_properties(HostNetnsRun.world-stall.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77
                        LABELS host-only)
+  # Recovery without a restart (issue 22 §4): the same stall, then, 3 s on, the operator's engage
+  # (SIGUSR1 to the keyless station): the robot recovers the arm (torque control again), re-takes
+  # the follower and is live again within 1 s of the engage reaching it; nothing is restarted.
+  add_test(NAME HostNetnsRun.world-stall-recover.arm
+           COMMAND ${CMAKE_COMMAND} -E env TELELOCO=$<TARGET_FILE:teleloco> HIL_FAULT=stall-world HIL_FAULT_AT=3
+                   HIL_FAULT_FOR=6 HIL_STALL_MS=100 HIL_ENGAGE_AFTER=3
+                   bash ${PROJECT_SOURCE_DIR}/tests/hil/host_netns_run.sh ${CMAKE_BINARY_DIR}/host-netns-recover)
+  set_tests_properties(HostNetnsRun.world-stall-recover.arm PROPERTIES RUN_SERIAL TRUE TIMEOUT 300
+                       SKIP_RETURN_CODE 77 LABELS host-only)
 endif()

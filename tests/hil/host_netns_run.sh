@@ -45,6 +45,12 @@
 #   HIL_SEED            the synthetic operator's seed (default 1)
 #   HIL_FAULT, HIL_FAULT_AT, HIL_FAULT_FOR, HIL_STALL_MS  a fault to inject, as hil-run.sh; the
 #                       verdict is then `toolchain/hil/fault_table.py --check` (stall-world)
+#   HOST_NETNS_ATTACK   1: an attacker namespace on the robot's network (a veth pair of its own)
+#                       sends forged link Commands to the robot during the run — built from
+#                       docs/protocols.md without the key (a far-ahead id, engage set, a base twist),
+#                       the previous version's, and junk: 4000 datagrams, 1 per ms from 3 s on. The
+#                       verdict then also holds that the robot dropped every one (foreign) and that
+#                       nothing else changed: the run passes as without them
 set -euo pipefail
 
 if [ $# -ne 1 ]; then
@@ -81,9 +87,14 @@ veth_station=tls$$
 subnet=10.201.$(($$ % 250 + 1))
 robot_ip=$subnet.1
 station_ip=$subnet.2
+ns_attacker=tl-attacker-$$
+veth_robot_a=tlra$$
+veth_attacker=tla$$
+attack_subnet=10.202.$(($$ % 250 + 1))
+attack=${HOST_NETNS_ATTACK:-0}
 
 # Namespaces a run killed with SIGKILL left behind (its pid gone): ours by name, removed.
-for ns in $(ip netns list 2> /dev/null | awk '{print $1}' | grep -E '^tl-(robot|station)-[0-9]+$' || true); do
+for ns in $(ip netns list 2> /dev/null | awk '{print $1}' | grep -E '^tl-(robot|station|attacker)-[0-9]+$' || true); do
   kill -0 "${ns##*-}" 2> /dev/null && continue
   for pid in $(ip netns pids "$ns" 2> /dev/null || true); do kill -KILL "$pid" 2> /dev/null || true; done
   ip netns del "$ns" 2> /dev/null || true
@@ -94,11 +105,11 @@ cleanup() {
   if [ -n "$relay" ]; then kill -TERM "$relay" 2> /dev/null || true; fi
   # Whatever still runs in our namespaces (only what this run started), then the namespaces; the
   # veth pair goes with them.
-  for ns in "$ns_robot" "$ns_station"; do
+  for ns in "$ns_robot" "$ns_station" "$ns_attacker"; do
     for pid in $(ip netns pids "$ns" 2> /dev/null || true); do kill -TERM "$pid" 2> /dev/null || true; done
   done
   sleep 0.5
-  for ns in "$ns_robot" "$ns_station"; do
+  for ns in "$ns_robot" "$ns_station" "$ns_attacker"; do
     for pid in $(ip netns pids "$ns" 2> /dev/null || true); do kill -KILL "$pid" 2> /dev/null || true; done
     ip netns del "$ns" 2> /dev/null || true
   done
@@ -117,6 +128,18 @@ ip -n "$ns_robot" addr add "$robot_ip/24" dev "$veth_robot"
 ip -n "$ns_station" addr add "$station_ip/24" dev "$veth_station"
 ip -n "$ns_robot" link set "$veth_robot" up
 ip -n "$ns_station" link set "$veth_station" up
+if [ "$attack" = 1 ]; then  # the attacker's own pair into the robot's namespace
+  ip netns add "$ns_attacker"
+  ip link add name "$veth_robot_a" type veth peer name "$veth_attacker"
+  ip link set "$veth_robot_a" netns "$ns_robot"
+  ip link set "$veth_attacker" netns "$ns_attacker"
+  ip -n "$ns_attacker" link set lo up
+  ip -n "$ns_robot" addr add "$attack_subnet.1/24" dev "$veth_robot_a"
+  ip -n "$ns_attacker" addr add "$attack_subnet.2/24" dev "$veth_attacker"
+  ip -n "$ns_robot" link set "$veth_robot_a" up
+  ip -n "$ns_attacker" link set "$veth_attacker" up
+  ip -n "$ns_attacker" route add default via "$attack_subnet.1"
+fi
 # Bounded wait until both ends are up (the pair's carrier comes up asynchronously).
 for _ in $(seq 1 50); do
   ip -n "$ns_robot" -o link show dev "$veth_robot" | grep -q 'state UP' &&
@@ -230,12 +253,19 @@ run_attempt() {
   done
   kill -0 "$relay" 2> /dev/null || { cat "$out/relay.out"; echo "host_netns_run.sh: the relay did not start"; return 1; }
 
-  local start run_status=0 wall relay_status=0
+  local start run_status=0 wall relay_status=0 attacker=
+  if [ "$attack" = 1 ]; then
+    rm -f "$out/attack.json"
+    ip netns exec "$ns_attacker" python3 "$repo/tests/hil/link_attacker.py" "$robot_ip" 47210 "$out/attack.json" \
+      > "$out/attacker.out" 2>&1 &
+    attacker=$!
+  fi
   start=$(date +%s.%N)
   TELELOCO=$wrapper HIL_CONFIG=$out/config HIL_WORLD_ARGS=$world_args HIL_TIMEOUT=$((timeout_s - 40)) \
     timeout -k 10 "$timeout_s" bash "$repo/toolchain/hil-run.sh" path-tracking arm "$out" || run_status=$?
   wall=$(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.1f}')" "$start" "$(date +%s.%N)")
 
+  if [ -n "$attacker" ]; then kill -TERM "$attacker" 2> /dev/null || true; wait "$attacker" || true; fi
   kill -TERM "$relay" 2> /dev/null || true
   for _ in $(seq 1 50); do kill -0 "$relay" 2> /dev/null || break; sleep 0.1; done
   kill -KILL "$relay" 2> /dev/null || true
@@ -246,7 +276,8 @@ run_attempt() {
     python3 "$repo/toolchain/hil/fault_table.py" --check "$HIL_FAULT" "$out"  # 3: the machine's stall
     return
   fi
-  python3 "$repo/tests/hil/host_netns_verdict.py" "$out" "$run_status" "$relay_status" "$wall" "$max_e_rms"
+  HOST_NETNS_ATTACK=$attack python3 "$repo/tests/hil/host_netns_verdict.py" "$out" "$run_status" "$relay_status" \
+    "$wall" "$max_e_rms"
 }
 
 # A stalled attempt is kept (summary-stalled-N.txt) and run again, at most HOST_NETNS_ATTEMPTS

@@ -31,6 +31,16 @@ if m.get("completed") and not m.get("e_rms", 1.0) < max_e_rms:
 if metrics.get("connect_timed_out"): problems.append("the controllers did not connect")
 if robot.get("faults_seen"): problems.append(f"robot faults seen 0x{robot['faults_seen']:x}")
 if station.get("faults_seen"): problems.append(f"station faults seen 0x{station['faults_seen']:x}")
+# The attacker (HOST_NETNS_ATTACK=1): every forged datagram dropped by the robot, none taken.
+import os  # noqa: E402
+if os.environ.get("HOST_NETNS_ATTACK") == "1":
+    attack = load_json(out, "attack.json", problems)
+    dropped = robot.get("link_dropped", {})
+    if attack and attack.get("total", 0) < 3000:
+        problems.append(f"the attacker sent only {attack.get('total')} datagrams")
+    if attack and dropped.get("foreign", 0) < attack.get("total", 0):
+        problems.append(f"the robot dropped {dropped.get('foreign', 0)} datagrams as foreign, "
+                        f"the attacker sent {attack.get('total')}")
 for d in ("a_to_b", "b_to_a"):
     c = relay.get(d, {})
     if relay and not c.get("forwarded"): problems.append(f"the relay forwarded nothing {d}")
@@ -56,6 +66,9 @@ for d, name in (("a_to_b", "station→robot (A→B)"), ("b_to_a", "robot→stati
     lines.append(f"relay {name}: received {c.get('received')}, forwarded {c.get('forwarded')}, lost {lost} "
                  f"({share:.2f} %), reordered {c.get('reordered')}, duplicated {c.get('duplicated')}")
 lines.append(f"relay stalls {relay.get('stalls')}; wall {wall} s")
+if robot.get("link_dropped"):
+    lines.append("robot link drops: " + ", ".join(f"{k} {v}" for k, v in robot["link_dropped"].items() if v)
+                 + f"; bindings {robot.get('link_bindings')}")
 # The hardware's part: the world's longest gap between two rounds of arm states (its clock), and
 # whether an arm's states stopped reaching its controller for the client's lost-state limit (the
 # driver's link-lost fault; a controller that is late itself never trips it: it drains what

@@ -12,6 +12,7 @@ fault_table.py --check FAULT DIR judges one run (stall-world only) and writes DI
 import csv
 import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -21,6 +22,8 @@ HOLD_WATCH_S = 2.0          # how long the released arm's tip is watched [s]
 HOLD_WITHIN_M = 0.005       # how far a held tip may move meanwhile [m]
 RELEASE_WITHIN_S = 0.05     # the release after the world goes on: its first state answered
 MACHINE_STALL_S = 0.01      # a state this old at the robot means the machine held the world
+RECOVER_WITHIN_S = 1.0      # from the engage reaching the robot to the robot live again
+LIVE = 0
 
 
 def rows(path):
@@ -135,7 +138,33 @@ def stall_world(d):
         problems.append(f"the held tip moved more than {1e3 * HOLD_WITHIN_M:g} mm")
     if not robot.get("faults_seen", 0) & FOLLOWER_RELEASED:
         problems.append("the robot did not report the release")
+    if os.environ.get("HIL_ENGAGE_AFTER"):  # recovery without a restart (issue 22 §4)
+        cell, more = recovery(d)
+        row[3] = cell + "; " + row[3]
+        problems += more
     return row, problems, False
+
+
+def recovery(d):
+    """After the operator's engage (HIL_ENGAGE_AFTER): the robot's recovery and its return to live,
+    on the robot's clock. Returns the row's cell and the problems."""
+    text = (d / "robot.out").read_text()
+    started = re.search(r"at ([0-9.]+) s recovering on the operator's engage", text)
+    problems = []
+    if not started:
+        return "no recovery after the engage", ["the robot never recovered on the engage"]
+    t = float(started.group(1))
+    robot = rows(d / "robot.csv")
+    back = first(robot, lambda r: r["time"] >= t and int(r["faults"]) == 0 and int(r["link_state"]) == LIVE)
+    if "recovery refused" in text:
+        problems.append("a device refused its recovery: " + text.split("recovery refused: ", 1)[1].split("\n")[0])
+    if back is None:
+        problems.append("the robot was never live again after its recovery")
+    elif back["time"] - t > RECOVER_WITHIN_S:
+        problems.append(f"live again {ms(back['time'] - t)} after the engage, not within {ms(RECOVER_WITHIN_S)}")
+    cell = (f"after an engage: the arm re-taken, live again {ms(back and back['time'] - t)} after the engage "
+            f"reached the robot") if back else "after an engage: never live again"
+    return cell, problems
 
 
 def release_age(d):

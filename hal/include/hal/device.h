@@ -38,6 +38,11 @@ class Device {
   /// Called once when the executive detects a fault involving this device: go to the device's
   /// own safe output (zero torque/velocity) and kFault.
   virtual void onError() = 0;
+  /// After a fault whose cause may have cleared, at the operator's engage: the device's own
+  /// recovery (a drive's fault reset and re-enable, an arm's reflex reset and torque control
+  /// again), back to kActive. Slow and blocking, bounded by the device's timeouts: never called
+  /// in the tick. kError, naming what refused, if the device would not come back.
+  virtual Status recover() = 0;
   virtual DeviceState state() const = 0;
   /// Why the last transition failed, naming the device, the step and the cause ("" if none).
   virtual const char* error() const = 0;
@@ -73,6 +78,12 @@ class LifecycleDevice : public Interface {
   Status activate() override { return lifecycle_.activate(); }
   Status deactivate() override { return lifecycle_.deactivate(); }
   void onError() override { lifecycle_.fault(); }
+  /// A device without a recovery of its own comes back by a deactivate and an activate.
+  Status recover() override {
+    if (lifecycle_.active()) (void)this->deactivate();
+    if (lifecycle_.state() == DeviceState::kFault) (void)lifecycle_.recover();
+    return this->activate();
+  }
   DeviceState state() const override { return lifecycle_.state(); }
   const char* error() const override { return error_.data(); }
 

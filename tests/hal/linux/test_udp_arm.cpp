@@ -178,6 +178,10 @@ TEST(UdpArm, AReleaseHandsTheArmToItsOwnHolding) {
   EXPECT_TRUE(out_of_torque) << "the arm left torque control";
   EXPECT_EQ(a.arm.armState().mode, aw::ArmMode::kIdle) << "idle, not a reflex: it was asked to";
   EXPECT_NEAR(a.arm.armState().q[3], -2.2, 0.05) << "and holds itself where it was";
+  // A recovery takes it back into torque control (the robot's re-take at the operator's engage).
+  ASSERT_EQ(a.arm.recover(), Status::kOk) << a.arm.error();
+  EXPECT_EQ(a.arm.armState().mode, aw::ArmMode::kTorque);
+  EXPECT_EQ(a.client.run(100).fault_ticks, 0);
   ASSERT_EQ(a.arm.deactivate(), Status::kOk) << a.arm.error();
 }
 

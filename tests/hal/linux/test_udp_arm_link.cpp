@@ -166,10 +166,11 @@ TEST(UdpArmLink, ABurstOfTwentyFiveLostStatesFaultsBothSidesAndAResetRecovers) {
   EXPECT_EQ(a.arm.armState().mode, aw::ArmMode::kReflex);
   EXPECT_NE(a.arm.armState().errors & aw::kErrorCommunication, 0u);
 
-  // Recovery is deliberate: reset the reflex, then activate again.
+  // Recovery is deliberate (the robot's, at the operator's engage): recover() resets the reflex
+  // over the protocol and starts torque control again.
   a.arm.onError();
-  ASSERT_EQ(a.arm.resetReflex(), Status::kOk) << a.arm.error();
-  ASSERT_EQ(a.arm.activate(), Status::kOk) << a.arm.error();
+  ASSERT_EQ(a.arm.recover(), Status::kOk) << a.arm.error();
+  EXPECT_EQ(a.arm.armState().mode, aw::ArmMode::kTorque);
   EXPECT_EQ(a.client.run(300).fault_ticks, 0);
 }
 

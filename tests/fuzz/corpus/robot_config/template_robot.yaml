@@ -74,7 +74,7 @@ control:
     a_max: {x: 1.0, y: 1.0, yaw: 1.5}   # [m/s², m/s², rad/s²] each (0, 100]
     wheel_speed_max: 20.0               # [rad/s] (0, base.max_wheel_speed] — saturation that keeps the direction
   base_start: {x: 0.0, y: 0.0, yaw: 0.0}  # [m, m, rad] x, y ±1000, yaw ±π — odometry's initial pose
-  stale_timeout_ms: 50                  # [ms] 1–1000 — older device state is a fault
+  stale_timeout_ms: 50                  # [ms] 2–1000 — older device state is a fault
   overrun_limit: 5                      # [ticks] 0–1000 — late ticks in a row tolerated (late: > 1.5 ms since the last while the arm streamed on)
 
 realtime:                               # the control thread (docs/deployment.md)

@@ -34,7 +34,7 @@ mouse:                                  # the 3D mouse, with interface mouse: a 
 
 # keys: none                            # instead of the mapping below: no keyboard (a machine without input
 #                                       # devices, e.g. a CI host): the station stays in control.initial_mode,
-#                                       # engages once at start-up and cannot re-engage after a loss
+#                                       # engages at start-up, and SIGUSR1 is its engage key
 keys:                                   # REQUIRED: the mode keys (both interfaces): device, or vendor and product; or none
   device: /dev/input/by-id/usb-Your_Keyboard-event-kbd   # [absolute path] (or vendor: and product: [USB ids])
   grab: false                           # true | false
@@ -84,7 +84,8 @@ control:
   #   rotation: [3.14159, 0.0, 0.0]     # [rad] each ±π, R_x R_y R_z
   alignment: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]   # [1] a rotation — leader root axes → follower arm root axes
   scale: 1.0                            # [1] (0, 10] — follower motion per handle motion
-  stale_timeout_ms: 50                  # [ms] 1–1000 — older operator input is a fault
+  stale_timeout_ms: 50                  # [ms] 2–1000 — older operator input is a fault
+  overrun_limit: 5                      # [ticks] 0–1000 — late ticks in a row tolerated (late: > 1.5 ms since the last while the leader streamed on)
 
 realtime:                               # the control thread (docs/deployment.md)
   policy: required                      # required | best-effort — required: refuse to start unless the kernel is PREEMPT_RT and SCHED_FIFO and memory locking are permitted (the systemd unit grants both)
