@@ -72,6 +72,8 @@ teleloco_add_fuzzer(model_batch SOURCES harness_model_batch.cpp ${PROJECT_SOURCE
 # Per-tick decoders: a valid message or a counted drop; where the output feeds a controller, a tick.
 teleloco_add_fuzzer(arm_state SOURCES harness_arm_state.cpp LIBS ${rig_libs})
 teleloco_add_fuzzer(arm_command SOURCES harness_arm_command.cpp LIBS teleloco_wire)
+# The arm emulator's TCP stream handling, over a real connection (not only its decoders).
+teleloco_add_fuzzer(arm_tcp SOURCES harness_arm_tcp.cpp LIBS teleloco_arm_rig)
 teleloco_add_fuzzer(link_command SOURCES harness_link_command.cpp LIBS ${rig_libs})
 teleloco_add_fuzzer(link_status SOURCES harness_link_status.cpp LIBS ${rig_libs})
 teleloco_add_fuzzer(udp_can SOURCES harness_udp_can.cpp LIBS teleloco_hal_linux)

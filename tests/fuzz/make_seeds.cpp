@@ -119,6 +119,7 @@ void armSeeds(const Writer& w) {
   record(tcp, encoded(armwire::RequestMessage{1, armwire::RequestKind::kStartTorque}, encode));
   record(tcp, encoded(armwire::RequestMessage{2, armwire::RequestKind::kResetReflex}, encode));
   w.write("arm_command", 2, tcp);
+  w.write("arm_tcp", 1, tcp);  // the same stream, written to the arm's TCP connection
 }
 
 void linkSeeds(const Writer& w) {
