@@ -9,6 +9,14 @@
 
 namespace teleloco::exec {
 
+/// Configures (unless already); throws std::runtime_error with the device's reason.
+inline void configureOnly(hal::Device& device) {
+  if (device.state() == hal::DeviceState::kUnconfigured && device.configure() != hal::Status::kOk) {
+    const std::string why = device.error();
+    throw std::runtime_error(why.empty() ? std::string(device.name()) + ": could not be configured" : why);
+  }
+}
+
 /// Configures (unless already) and activates; throws std::runtime_error with the device's reason.
 inline void bringUp(hal::Device& device) {
   const bool configured =

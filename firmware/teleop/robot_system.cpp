@@ -51,8 +51,12 @@ RobotSystem::RobotSystem(const Model& model, const RobotSettings& settings, cons
 }
 
 void RobotSystem::start() {
-  // The slow bring-ups first: an arm in torque control expects an answer every period from the
-  // moment it starts (it stops itself after 20 missed ones), so it comes last, just before the loop.
+  // The follower's connection first: it may take seconds (TCP, the arm's own start), and from the
+  // base's activation on the drives watch the controller's heartbeat, which only the loop sends —
+  // an arm that took longer than their consumer time (100 ms) in between quick-stopped them. Then
+  // the base and the link; the follower's torque control last, just before the loop: an arm in
+  // torque control expects an answer every period from the moment it starts (20 missed: it stops).
+  configureOnly(devices_.follower);
   bringUp(devices_.base);
   bringUp(devices_.link);
   bringUp(devices_.follower);

@@ -2,6 +2,8 @@
 // Fake HAL backends for the teleoperation system's tests: states the test sets, commands the
 // test reads back, and switches to make a device go stale or fail.
 
+#include <functional>
+
 #include "hal/arm.h"
 #include "hal/base.h"
 #include "hal/clock.h"
@@ -42,6 +44,11 @@ class FakeClock final : public hal::Clock {
 class FakeArm final : public FakeDevice<hal::Arm> {
  public:
   explicit FakeArm(const hal::Clock& clock) : clock_(clock) {}
+  hal::Status configure() override {
+    if (on_configure) on_configure();  // e.g. a slow arm: the test moves its clock
+    return FakeDevice<hal::Arm>::configure();
+  }
+  std::function<void()> on_configure;
   hal::Status read(hal::ArmState& s) override {
     if (!lifecycle_.active()) return hal::Status::kError;
     s = state;
@@ -72,6 +79,10 @@ class FakeArm final : public FakeDevice<hal::Arm> {
 class FakeBase final : public FakeDevice<hal::Base> {
  public:
   explicit FakeBase(const hal::Clock& clock) : clock_(clock) {}
+  hal::Status activate() override {
+    activated_at = clock_.now();  // from here on, drives would watch the controller's heartbeat
+    return FakeDevice<hal::Base>::activate();
+  }
   hal::Status read(hal::BaseState& s) override {
     if (!lifecycle_.active()) return hal::Status::kError;
     ++reads;
@@ -82,11 +93,14 @@ class FakeBase final : public FakeDevice<hal::Base> {
   }
   hal::Status write(const hal::BaseCommand& c) override {
     if (!lifecycle_.active()) return hal::Status::kError;
+    if (first_write_at < 0) first_write_at = clock_.now();
     command = c;
     ++writes;
     return hal::Status::kOk;
   }
   void clearFault() override { fault_bits = 0; }
+  hal::Nanoseconds activated_at = -1;
+  hal::Nanoseconds first_write_at = -1;  ///< the first heartbeat the loop sends, in a real base
   hal::BaseCommand command{};
   int reads = 0;
   int writes = 0;

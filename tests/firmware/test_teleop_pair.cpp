@@ -176,6 +176,21 @@ TEST_F(TeleopPairTest, TimeSpentBringingUpIsNotAStaleState) {
   EXPECT_EQ(station_->faultsSeen(), 0u);
 }
 
+// The bring-up order (issue 22, §5): the drives watch the controller's heartbeat from the base's
+// activation on, and only the loop sends it; an arm that takes 150 ms to configure must not fall
+// between the two (their consumer time is 100 ms): it is configured before the base comes up.
+TEST_F(TeleopPairTest, ASlowArmIsConfiguredBeforeTheBaseStartsBeingWatched) {
+  follower_.on_configure = [this] { clock_.now_ += 150 * kMs; };
+  make(OperatorInterface::kMouse);
+  tick();
+  ASSERT_GE(base_.activated_at, 0);
+  ASSERT_GE(base_.first_write_at, 0);
+  std::printf("the base's first command %.0f ms after its activation (the arm took 150 ms)\n",
+              hal::toSeconds(base_.first_write_at - base_.activated_at) * 1e3);
+  EXPECT_LT(base_.first_write_at - base_.activated_at, 100 * kMs);
+  EXPECT_EQ(robot_->faultsSeen(), 0u);
+}
+
 TEST_F(TeleopPairTest, TheBaseExchangesInItsOwnSlowerFrame) {
   base_divider_ = 5;
   make(OperatorInterface::kMouse);
