@@ -217,6 +217,9 @@ void StationSystem::armInterface(hal::Nanoseconds now) {
 void StationSystem::exchange(hal::Nanoseconds now) {
   fault(mouse_ok_, kStationFaultMouse);  // the newest sample's verdict holds between samples
   const bool fresh = devices_.link.receive(status_) == hal::Status::kOk;
+  // Start-up's engagement counts from the robot's first status: a robot that comes up later than
+  // the station (its bring-up takes a while) still finds it pending.
+  if (fresh && !have_status_) engage_started_ = now;
   have_status_ = have_status_ || fresh;
   const bool confirmed = have_status_ && status_.robot_state == hal::LinkState::kLive && status_.epoch == epoch_;
   const hal::LinkState own = supervisor_.update(now, fresh, (faults_now_ | faults_) == 0, confirmed);
@@ -224,10 +227,9 @@ void StationSystem::exchange(hal::Nanoseconds now) {
   // one tick: were the flag dropped while the station still showed awaiting, the robot would see
   // a station that is neither live nor engaging, and stop.
   if (confirmed && own == hal::LinkState::kLive) engage_pending_ = false;
-  // An engagement the robot has not confirmed lapses after T2, or as soon as the station's view
-  // of the link is lost: the flag never outlives the statuses, so the robot cannot follow a
-  // station that shows the link lost (start-up's engagement counts from the first tick).
-  if (engage_pending_ && (own == hal::LinkState::kLost || now - engage_started_ > settings_.link.lost)) {
+  // An engagement the robot has not confirmed lapses T2 after it began, or as soon as the station's
+  // view of the link is lost (before the robot's first status, start-up's waits for it).
+  if (engage_pending_ && have_status_ && (own == hal::LinkState::kLost || now - engage_started_ > settings_.link.lost)) {
     engage_pending_ = false;
   }
   // The robot may need re-engaging though the station saw no gap (its own fault, its own gap).
@@ -255,13 +257,17 @@ void StationSystem::exchange(hal::Nanoseconds now) {
   c.control_mode = toByte(modes.control());
   c.motion_mode = toByte(modes.motion());
   c.interface = mouse ? hal::LinkInterface::kMouse : hal::LinkInterface::kArm;
-  c.flags = engage_pending_ ? std::uint8_t{hal::kLinkFlagEngage} : std::uint8_t{0};
+  // Engaging only while the station hears the robot (it has, and its view is fresh): the robot
+  // follows no station that does not hear it, so neither the flag nor the state says engaging then.
+  const bool hears = have_status_ && own != hal::LinkState::kHolding && own != hal::LinkState::kLost;
+  const bool engaging = engage_pending_ && hears;
+  c.flags = engaging ? std::uint8_t{hal::kLinkFlagEngage} : std::uint8_t{0};
   c.epoch = epoch_;
   packPose(mouse ? mouse_.offset() : arm_.offset(), c.offset_position, c.offset_quaternion);
   copyTo(c.twist, mouse ? mouse_.twist() : arm_.twist());
   const bool drive = engaged();
   copyTo(c.base_twist, drive ? Vec3(mouse ? mouse_.baseTwist() : arm_.baseTwist()) : Vec3::Zero());
-  c.station_state = engage_pending_ ? hal::LinkState::kAwaitingEngage : operator_state_;
+  c.station_state = engaging ? hal::LinkState::kAwaitingEngage : operator_state_;
   fault(devices_.link.send(c) == hal::Status::kOk, kStationFaultLink);
 }
 

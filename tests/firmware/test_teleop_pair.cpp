@@ -679,9 +679,10 @@ TEST_F(TeleopPairTest, AStationWithoutKeysStartsInItsInitialModeAndTheHandleDriv
 }
 
 // The engage flag never overrides a lost link (issue 22, §3): with every status lost from the
-// start (an engagement the robot can never confirm), the engagement lapses after T2, the station
-// shows the link lost, and the robot stops following; the leader moved meanwhile moves nothing.
-// The robot never moves while the station shows neither live nor engaging (one tick's latency).
+// start (an engagement the robot can never confirm), the station says it does not hear the robot
+// (holding past T1, then lost) and the robot stops following it; the leader moved meanwhile moves
+// nothing. The robot never moves while the station shows neither live nor engaging (one tick's
+// latency).
 TEST_F(TeleopPairTest, StatusesLostAfterAnEngageStopTheRobotAndTheLeaderMovesNothing) {
   with_keys_ = false;
   station_settings_.initial_mode = ControlMode::kManipulation;
@@ -693,14 +694,15 @@ TEST_F(TeleopPairTest, StatusesLostAfterAnEngageStopTheRobotAndTheLeaderMovesNot
     tick();
     if (robot_->moving()) ++moving_ticks;
     // The robot reads the station's view one tick late (the link's latency).
-    if (k > 0 && robot_->moving() && !station_live_before && !station_->engagePending()) ++disagreements;
-    station_live_before = station_->operatorState() == hal::LinkState::kLive || station_->engagePending();
+    if (k > 0 && robot_->moving() && !station_live_before) ++disagreements;
+    station_live_before = station_->operatorState() == hal::LinkState::kLive ||
+                          (station_->engagePending() && station_->operatorState() != hal::LinkState::kHolding &&
+                           station_->operatorState() != hal::LinkState::kLost);
   }
   EXPECT_NE(station_->operatorState(), hal::LinkState::kLive);
-  EXPECT_FALSE(station_->engagePending()) << "the flag outlived the statuses";
   EXPECT_FALSE(robot_->moving());
   EXPECT_EQ(disagreements, 0);
-  EXPECT_LE(moving_ticks, 202) << "the robot followed an engagement past T2 without a status";
+  EXPECT_LE(moving_ticks, 22) << "the robot followed a station that did not hear it past T1";
   EXPECT_EQ(station_->operatorState(), hal::LinkState::kLost);
   const Vec3 held = robot_->tipReference().pose.p;
   VecN q = kQ0;
