@@ -176,6 +176,25 @@ TEST_F(TeleopPairTest, TimeSpentBringingUpIsNotAStaleState) {
   EXPECT_EQ(station_->faultsSeen(), 0u);
 }
 
+// A robot that comes up later than T2 after the station (its bring-up takes a while) still finds
+// the station's start-up engagement, and engages: the station waits for its first status, and says
+// it engages only once it hears the robot (a keyless station could not engage again).
+TEST_F(TeleopPairTest, ARobotThatComesUpLateStillEngagesWithTheStartUpEngagement) {
+  with_keys_ = false;
+  station_settings_.initial_mode = ControlMode::kManipulation;
+  make(OperatorInterface::kArm, 5);
+  for (int k = 0; k < 500; ++k) {  // the station alone for 500 ms
+    station_exec_->tick();
+    clock_.now_ += kMs;
+  }
+  EXPECT_TRUE(station_->engagePending()) << "start-up's engagement waits for the robot";
+  run(300);
+  EXPECT_TRUE(robot_->moving());
+  EXPECT_EQ(robot_->linkState(), hal::LinkState::kLive);
+  EXPECT_EQ(station_->operatorState(), hal::LinkState::kLive);
+  EXPECT_FALSE(station_->engagePending());
+}
+
 // The bring-up order (issue 22, §5): the drives watch the controller's heartbeat from the base's
 // activation on, and only the loop sends it; an arm that takes 150 ms to configure must not fall
 // between the two (their consumer time is 100 ms): it is configured before the base comes up.
