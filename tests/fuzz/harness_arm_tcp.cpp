@@ -40,7 +40,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::array<std::uint8_t, 256> reply{};
     const long n = ::recv(tcp.get(), reply.data(), reply.size(), MSG_DONTWAIT);
     if (n == 0) closed = true;  // the arm closed the connection: it stays closed
-    if (closed) FUZZ_CHECK(!server.connected() || server.counters().cycles > 0, "a closed connection stays closed");
+    if (closed) FUZZ_CHECK(!server.connected(), "a connection the arm closed stays closed");
   }
+  // Closed with a reset, not a FIN: tens of thousands of inputs a minute would otherwise leave as
+  // many connections in TIME_WAIT and run the ephemeral ports out (bind: address in use).
+  const linger reset{1, 0};
+  ::setsockopt(tcp.get(), SOL_SOCKET, SO_LINGER, &reset, sizeof reset);
   return 0;
 }
